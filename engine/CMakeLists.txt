@@ -1,0 +1,42 @@
+# rime_engine: the simulation core. Depends on nothing heavy (no OpenVDB,
+# Embree, OpenEXR, TBB) so that it builds and runs on the GPU machine.
+file(GLOB RIME_ENGINE_SOURCES CONFIGURE_DEPENDS
+     core/*.cpp spatial/*.cpp)
+set(RIME_ENGINE_XPU_SOURCES spatial/hash_grid.cpp)
+if(RIME_CUDA)
+  file(GLOB RIME_ENGINE_CUDA_SOURCES CONFIGURE_DEPENDS core/cuda/*.cu)
+  list(APPEND RIME_ENGINE_SOURCES ${RIME_ENGINE_CUDA_SOURCES})
+endif()
+rime_xpu_sources(${RIME_ENGINE_XPU_SOURCES})
+
+add_library(rime_engine STATIC ${RIME_ENGINE_SOURCES})
+target_include_directories(rime_engine PUBLIC
+  ${CMAKE_SOURCE_DIR}/engine ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(rime_engine PUBLIC Threads::Threads)
+if(RIME_CUDA)
+  target_compile_definitions(rime_engine PUBLIC RIME_HAS_CUDA=1)
+  target_link_libraries(rime_engine PUBLIC CUDA::cudart_static)
+endif()
+
+# rime_scene: scene files (TOML via toml++), kept apart so the engine itself
+# needs no parser on the GPU machine.
+if(NOT RIME_ENGINE_ONLY)
+  find_package(tomlplusplus REQUIRED)
+  file(GLOB RIME_SCENE_SOURCES CONFIGURE_DEPENDS scene/*.cpp)
+  if(RIME_SCENE_SOURCES)
+    add_library(rime_scene STATIC ${RIME_SCENE_SOURCES})
+    target_link_libraries(rime_scene PUBLIC rime_engine PRIVATE tomlplusplus::tomlplusplus)
+  endif()
+endif()
+
+# Benchmarks of the engine, shared by `rime bench` and the standalone
+# rime-engine-bench used on the GPU machine.
+if(RIME_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB RIME_ENGINE_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+endif()
+if(RIME_BUILD_BENCH AND RIME_ENGINE_BENCH_SOURCES)
+  rime_xpu_sources(${RIME_ENGINE_BENCH_SOURCES})
+  add_library(rime_engine_bench OBJECT ${RIME_ENGINE_BENCH_SOURCES})
+  target_link_libraries(rime_engine_bench PUBLIC rime_engine benchmark::benchmark)
+endif()

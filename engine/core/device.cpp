@@ -1,0 +1,186 @@
+// Device selection and the memory functions of both backends. The CUDA
+// runtime is called from this host-compiled file through its C API
+// (cuda_runtime_api.h); no nvcc is needed here.
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <sstream>
+#include <string>
+
+#include "device.h"
+#include "error.h"
+#include "memory.h"
+
+#if defined(RIME_HAS_CUDA)
+#include <cuda_runtime_api.h>
+#endif
+
+namespace rime::core {
+
+namespace {
+
+#if defined(RIME_HAS_CUDA)
+void check(cudaError_t e, const char* call, const char* file, int line) {
+    if (e == cudaSuccess) return;
+    std::ostringstream s;
+    s << call << " failed at " << file << ":" << line << ": " << cudaGetErrorString(e);
+    throw CudaError(s.str());
+}
+#define RIME_CUDA_CALL(x) check((x), #x, __FILE__, __LINE__)
+
+cudaMemcpyKind copyKind(Device dst, Device src) {
+    if (dst == Device::Cuda && src == Device::Cuda) return cudaMemcpyDeviceToDevice;
+    if (dst == Device::Cuda) return cudaMemcpyHostToDevice;
+    if (src == Device::Cuda) return cudaMemcpyDeviceToHost;
+    return cudaMemcpyHostToHost;
+}
+#endif
+
+constexpr std::size_t kHostAlignment = 64;  // a cache line; enough for AVX-512
+
+}  // namespace
+
+const char* deviceName(Device d) { return d == Device::Cuda ? "cuda" : "cpu"; }
+
+Device parseDevice(std::string_view text) {
+    if (text == "cpu") return Device::Cpu;
+    if (text == "cuda" || text == "gpu") return Device::Cuda;
+    throw DeviceError("unknown device '" + std::string(text) + "': expected 'cpu' or 'cuda'");
+}
+
+bool cudaCompiled() {
+#if defined(RIME_HAS_CUDA)
+    return true;
+#else
+    return false;
+#endif
+}
+
+int cudaDeviceCount() {
+#if defined(RIME_HAS_CUDA)
+    int count = 0;
+    if (cudaGetDeviceCount(&count) != cudaSuccess) {
+        cudaGetLastError();  // clear the sticky "no driver" error
+        return 0;
+    }
+    return count;
+#else
+    return 0;
+#endif
+}
+
+void requireDevice(Device d) {
+    if (d == Device::Cpu) return;
+    if (!cudaCompiled())
+        throw DeviceError(
+            "--device cuda: this rime was built without CUDA; rebuild with -DRIME_CUDA=ON");
+#if defined(RIME_HAS_CUDA)
+    int count = 0;
+    const cudaError_t e = cudaGetDeviceCount(&count);
+    if (e != cudaSuccess) {
+        cudaGetLastError();
+        throw DeviceError(std::string("--device cuda: no usable GPU: ") + cudaGetErrorString(e));
+    }
+    if (count == 0) throw DeviceError("--device cuda: no CUDA GPU found on this machine");
+#endif
+}
+
+std::vector<Device> availableDevices() {
+    std::vector<Device> out{Device::Cpu};
+    if (cudaDeviceCount() > 0) out.push_back(Device::Cuda);
+    return out;
+}
+
+std::vector<Device> compiledDevices() {
+    std::vector<Device> out{Device::Cpu};
+    if (cudaCompiled()) out.push_back(Device::Cuda);
+    return out;
+}
+
+std::string describeDevice(Device d) {
+    if (d == Device::Cpu) {
+        std::ostringstream s;
+        s << "cpu";
+        return s.str();
+    }
+#if defined(RIME_HAS_CUDA)
+    cudaDeviceProp prop{};
+    int dev = 0;
+    if (cudaGetDevice(&dev) == cudaSuccess && cudaGetDeviceProperties(&prop, dev) == cudaSuccess) {
+        int driver = 0;
+        cudaDriverGetVersion(&driver);
+        std::ostringstream s;
+        s << "cuda:" << dev << " " << prop.name << ", sm_" << prop.major << prop.minor << ", "
+          << prop.multiProcessorCount << " SMs, " << (prop.totalGlobalMem >> 20) << " MiB, driver "
+          << driver / 1000 << "." << (driver % 1000) / 10;
+        return s.str();
+    }
+    cudaGetLastError();
+#endif
+    return "cuda (unavailable)";
+}
+
+void* deviceAllocate(Device d, std::size_t bytes) {
+    if (bytes == 0) return nullptr;
+    if (d == Device::Cpu) {
+        const std::size_t rounded = (bytes + kHostAlignment - 1) / kHostAlignment * kHostAlignment;
+        void* p = std::aligned_alloc(kHostAlignment, rounded);
+        if (!p) throw std::bad_alloc();
+        return p;
+    }
+    requireDevice(d);
+#if defined(RIME_HAS_CUDA)
+    void* p = nullptr;
+    RIME_CUDA_CALL(cudaMalloc(&p, bytes));
+    return p;
+#else
+    return nullptr;
+#endif
+}
+
+void deviceDeallocate(Device d, void* ptr) noexcept {
+    if (!ptr) return;
+    if (d == Device::Cpu) {
+        std::free(ptr);
+        return;
+    }
+#if defined(RIME_HAS_CUDA)
+    cudaFree(ptr);
+#endif
+}
+
+void deviceCopy(void* dst, Device dstDevice, const void* src, Device srcDevice,
+                std::size_t bytes) {
+    if (bytes == 0) return;
+    if (dstDevice == Device::Cpu && srcDevice == Device::Cpu) {
+        std::memmove(dst, src, bytes);
+        return;
+    }
+#if defined(RIME_HAS_CUDA)
+    RIME_CUDA_CALL(cudaMemcpy(dst, src, bytes, copyKind(dstDevice, srcDevice)));
+#else
+    requireDevice(Device::Cuda);
+#endif
+}
+
+void deviceZero(Device d, void* ptr, std::size_t bytes) {
+    if (bytes == 0) return;
+    if (d == Device::Cpu) {
+        std::memset(ptr, 0, bytes);
+        return;
+    }
+#if defined(RIME_HAS_CUDA)
+    RIME_CUDA_CALL(cudaMemset(ptr, 0, bytes));
+#else
+    requireDevice(d);
+#endif
+}
+
+void deviceSynchronize(Device d) {
+    if (d == Device::Cpu) return;
+#if defined(RIME_HAS_CUDA)
+    RIME_CUDA_CALL(cudaDeviceSynchronize());
+#endif
+}
+
+}  // namespace rime::core

@@ -1,0 +1,117 @@
+// Data-parallel primitives with one interface for both devices.
+//
+//   ParallelFor(device, n, f)              f(i) for i in [0, n)
+//   Reduce(device, n, identity, f, op)     op-fold of f(i), fixed block order
+//   ExclusiveScan(device, in, out, n)      prefix sums, returns the total
+//   SortByKey(device, keys, values, n)     stable radix sort of (key, value)
+//   Compact(device, n, pred, outIndices)   stable list of i with pred(i)
+//
+// All pointers are resident on `device`. Kernels (the callables) must be
+// RIME_XPU and capture by value (RIME_XPU_LAMBDA). The CUDA branch of the
+// templated primitives exists only in translation units compiled by nvcc;
+// such launch sites are listed with rime_xpu_sources() in CMake. Calling a
+// CUDA primitive from a host-compiled TU is a clear run-time error.
+//
+// Determinism: Reduce and ExclusiveScan split the input into fixed blocks
+// of kBlock elements whatever the thread count, reduce each block
+// sequentially and combine the partials in block order, so CPU results are
+// bit-identical for any --threads. CUDA results are deterministic run to
+// run on one GPU, and agree with the CPU to rounding.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "device.h"
+#include "function_ref.h"
+#include "xpu.h"
+
+#if defined(__CUDACC__) && defined(RIME_HAS_CUDA)
+#define RIME_XPU_LAUNCH 1
+#include "cuda/launch.cuh"
+#endif
+
+namespace rime::core {
+
+// Elements per reduction/scan block; fixed so results never depend on threads.
+inline constexpr int64_t kBlock = 4096;
+
+// CPU worker threads (0 = hardware concurrency). Set once from --threads.
+void setThreadCount(int threads);
+int threadCount();
+
+namespace detail {
+
+// Runs body(begin, end) over [0, n) split into chunks of at least `grain`,
+// on the CPU thread pool. Nested calls from a worker run inline.
+void cpuParallelFor(int64_t n, int64_t grain, FunctionRef<void(int64_t, int64_t)> body);
+
+[[noreturn]] void cudaLaunchUnavailable(const char* primitive);
+
+inline int64_t blockCount(int64_t n) { return (n + kBlock - 1) / kBlock; }
+
+}  // namespace detail
+
+template <typename F>
+void ParallelFor(Device device, int64_t n, F f) {
+    if (n <= 0) return;
+    if (device == Device::Cuda) {
+#if defined(RIME_XPU_LAUNCH)
+        cuda::launch(n, f);
+        return;
+#else
+        detail::cudaLaunchUnavailable("ParallelFor");
+#endif
+    }
+    detail::cpuParallelFor(n, 1024, [&](int64_t begin, int64_t end) {
+        for (int64_t i = begin; i < end; ++i) f(i);
+    });
+}
+
+template <typename T, typename F, typename Op>
+T Reduce(Device device, int64_t n, T identity, F f, Op op) {
+    if (n <= 0) return identity;
+    if (device == Device::Cuda) {
+#if defined(RIME_XPU_LAUNCH)
+        return cuda::reduce(n, identity, f, op);
+#else
+        detail::cudaLaunchUnavailable("Reduce");
+#endif
+    }
+    const int64_t blocks = detail::blockCount(n);
+    std::vector<T> partial(static_cast<size_t>(blocks), identity);
+    detail::cpuParallelFor(blocks, 1, [&](int64_t b0, int64_t b1) {
+        for (int64_t b = b0; b < b1; ++b) {
+            const int64_t end = (b + 1) * kBlock < n ? (b + 1) * kBlock : n;
+            T acc = identity;
+            for (int64_t i = b * kBlock; i < end; ++i) acc = op(acc, f(i));
+            partial[static_cast<size_t>(b)] = acc;
+        }
+    });
+    T total = identity;
+    for (const T& p : partial) total = op(total, p);
+    return total;
+}
+
+// Prefix sums: out[i] = in[0] + ... + in[i-1]; returns the sum of all n.
+// `in` and `out` may alias. Types: int32, uint32, int64, uint64, float, double.
+int32_t ExclusiveScan(Device device, const int32_t* in, int32_t* out, int64_t n);
+uint32_t ExclusiveScan(Device device, const uint32_t* in, uint32_t* out, int64_t n);
+int64_t ExclusiveScan(Device device, const int64_t* in, int64_t* out, int64_t n);
+uint64_t ExclusiveScan(Device device, const uint64_t* in, uint64_t* out, int64_t n);
+float ExclusiveScan(Device device, const float* in, float* out, int64_t n);
+double ExclusiveScan(Device device, const double* in, double* out, int64_t n);
+
+// Stable sort of `values` by `keys` (both permuted in place). Only the low
+// `keyBits` bits of each key are significant (fewer bits, fewer passes).
+void SortByKey(Device device, uint32_t* keys, uint32_t* values, int64_t n, int keyBits = 32);
+void SortByKey(Device device, uint64_t* keys, uint32_t* values, int64_t n, int keyBits = 64);
+
+// Writes, in increasing order, every i in [0, n) with pred(i) true to
+// outIndices (capacity n); returns how many were written.
+template <typename Pred>
+int64_t Compact(Device device, int64_t n, Pred pred, uint32_t* outIndices);
+
+}  // namespace rime::core
+
+#include "compact_impl.h"

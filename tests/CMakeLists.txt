@@ -1,0 +1,34 @@
+# One GoogleTest binary per area. Engine tests are device-parameterised:
+# each primitive test runs once per compiled device, and a CUDA instance
+# skips (visibly) when no GPU is present.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(rime_test_binary name)
+  cmake_parse_arguments(T "" "DIR" "LIBS;XPU" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${T_DIR}/*_test.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  if(T_XPU)
+    rime_xpu_sources(${sources})
+  endif()
+  add_executable(${name} ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_main.cpp)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest)
+  target_compile_definitions(${name} PRIVATE
+    RIME_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RIME_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endfunction()
+
+rime_test_binary(rime_engine_tests DIR engine LIBS rime_engine XPU ON)
+if(NOT RIME_ENGINE_ONLY)
+  rime_test_binary(rime_scene_tests DIR scene LIBS rime_scene)
+  rime_test_binary(rime_io_tests DIR io LIBS rime_io rime_scene)
+  rime_test_binary(rime_render_tests DIR render LIBS rime_render)
+  rime_test_binary(rime_cli_tests DIR cli LIBS rime_engine)
+  if(TARGET rime_cli_tests)
+    add_dependencies(rime_cli_tests rime)
+  endif()
+endif()
