@@ -1,0 +1,117 @@
+// Uniform hash grid for fixed-radius neighbour search, the same algorithm on
+// both devices: hash each point's cell into a power-of-two table, SortByKey
+// the (hash, index) pairs, and record each bucket's [start, end) range.
+//
+// Gathering visits cells in a fixed order (z, then y, then x, from -r to +r)
+// and, within a cell, points in increasing original index (the sort is
+// stable), so neighbour sums are reproducible on every device and thread
+// count. Points whose bucket is shared with another cell (hash collisions)
+// are filtered by their real cell, so no point is visited twice.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "core/buffer.h"
+#include "core/device.h"
+#include "core/span.h"
+#include "core/vec.h"
+#include "core/xpu.h"
+
+namespace rime::spatial {
+
+using core::Vec3f;
+using core::Vec3i;
+
+// A read-only, device-resident view of a built grid, passed to kernels by value.
+struct HashGridView {
+    const Vec3f* sortedPositions = nullptr;  // positions in bucket order
+    const uint32_t* sortedIndex = nullptr;   // original index of each sorted point
+    const uint32_t* bucketStart = nullptr;   // per bucket: first sorted slot
+    const uint32_t* bucketEnd = nullptr;     // per bucket: one past the last
+    uint32_t bucketMask = 0;                 // table size - 1 (power of two)
+    float cellSize = 1.0f;
+    float invCellSize = 1.0f;
+    int64_t pointCount = 0;
+
+    RIME_XPU_INLINE Vec3i cellOf(const Vec3f& p) const {
+        return {static_cast<int32_t>(floorf(p.x * invCellSize)),
+                static_cast<int32_t>(floorf(p.y * invCellSize)),
+                static_cast<int32_t>(floorf(p.z * invCellSize))};
+    }
+
+    // Spatial hash of Teschner et al. 2003 (large primes, xor), masked.
+    RIME_XPU_INLINE uint32_t bucketOf(const Vec3i& c) const {
+        const uint32_t h = (static_cast<uint32_t>(c.x) * 73856093u) ^
+                           (static_cast<uint32_t>(c.y) * 19349663u) ^
+                           (static_cast<uint32_t>(c.z) * 83492791u);
+        return h & bucketMask;
+    }
+
+    // Calls f(j, pj, r2) for every point j with |pj - p|^2 <= radius^2, in the
+    // fixed gather order described above. `p` need not be one of the points.
+    template <typename F>
+    RIME_XPU_INLINE void forEachNeighbor(const Vec3f& p, float radius, F&& f) const {
+        const float r2 = radius * radius;
+        const int reach = static_cast<int>(ceilf(radius * invCellSize));
+        const Vec3i c = cellOf(p);
+        for (int dz = -reach; dz <= reach; ++dz) {
+            for (int dy = -reach; dy <= reach; ++dy) {
+                for (int dx = -reach; dx <= reach; ++dx) {
+                    const Vec3i cell{c.x + dx, c.y + dy, c.z + dz};
+                    const uint32_t b = bucketOf(cell);
+                    const uint32_t end = bucketEnd[b];
+                    for (uint32_t s = bucketStart[b]; s < end; ++s) {
+                        const Vec3f q = sortedPositions[s];
+                        const Vec3f d = q - p;
+                        const float d2 = d.x * d.x + d.y * d.y + d.z * d.z;
+                        if (d2 > r2) continue;
+                        if (cellOf(q) != cell) continue;  // another cell sharing the bucket
+                        f(sortedIndex[s], q, d2);
+                    }
+                }
+            }
+        }
+    }
+};
+
+// Neighbour lists in compressed-row form: the neighbours of point i are
+// indices[offsets[i] .. offsets[i+1]), in gather order.
+struct NeighborLists {
+    core::Buffer<uint64_t> offsets;  // pointCount + 1
+    core::Buffer<uint32_t> indices;
+};
+
+class HashGrid {
+public:
+    explicit HashGrid(core::Device device) : mDevice(device) {}
+
+    core::Device device() const { return mDevice; }
+
+    // Builds the grid over `positions` (resident on the grid's device).
+    // `cellSize` is usually the search radius. Throws InputError for a
+    // non-positive or non-finite cell size.
+    void build(core::Span<const Vec3f> positions, float cellSize);
+
+    HashGridView view() const;
+
+    int64_t bucketCount() const { return mBucketStart.size(); }
+
+    // All neighbours within `radius` of each point of the built set
+    // (including the point itself when includeSelf).
+    NeighborLists findNeighbors(float radius, bool includeSelf = true) const;
+
+    // Number of neighbours of each point within `radius` (self included).
+    core::Buffer<uint32_t> countNeighbors(float radius) const;
+
+private:
+    core::Device mDevice;
+    float mCellSize = 1.0f;
+    core::Buffer<Vec3f> mSortedPositions;
+    core::Buffer<uint32_t> mSortedIndex;
+    core::Buffer<uint32_t> mBucketStart;
+    core::Buffer<uint32_t> mBucketEnd;
+    core::Buffer<uint32_t> mKeys;
+};
+
+}  // namespace rime::spatial
