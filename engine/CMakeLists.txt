@@ -1,8 +1,8 @@
 # rime_engine: the simulation core. Depends on nothing heavy (no OpenVDB,
 # Embree, OpenEXR, TBB) so that it builds and runs on the GPU machine.
 file(GLOB RIME_ENGINE_SOURCES CONFIGURE_DEPENDS
-     core/*.cpp spatial/*.cpp)
-set(RIME_ENGINE_XPU_SOURCES spatial/hash_grid.cpp)
+     core/*.cpp spatial/*.cpp scatter/*.cpp)
+set(RIME_ENGINE_XPU_SOURCES spatial/hash_grid.cpp scatter/scatter.cpp)
 if(RIME_CUDA)
   file(GLOB RIME_ENGINE_CUDA_SOURCES CONFIGURE_DEPENDS core/cuda/*.cu)
   list(APPEND RIME_ENGINE_SOURCES ${RIME_ENGINE_CUDA_SOURCES})
