@@ -1,0 +1,61 @@
+// rime bench: the Google Benchmark suites linked into this binary (engine
+// primitives, neighbour search; later the renderer and solvers). Quote
+// ratios between rows of one run: these machines are noisy.
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "core/device.h"
+#include "core/error.h"
+#include "exit_codes.h"
+#include "options.h"
+
+#if defined(RIME_WITH_BENCH)
+#include <benchmark/benchmark.h>
+#endif
+
+namespace rime::cli {
+
+Runner addBenchCommand(CLI::App& root) {
+    auto* cmd = root.add_subcommand("bench", "Run performance benchmarks (Google Benchmark)");
+    struct State {
+        CommonOptions common;
+        std::string filter;
+        std::vector<std::string> extra;
+        bool list = false;
+    };
+    auto s = std::make_shared<State>();
+    addCommonOptions(*cmd, s->common);
+    cmd->add_option("filter", s->filter,
+                    "Regular expression selecting benchmarks, e.g. HashGrid or 'cuda'");
+    cmd->add_flag("--list", s->list, "List the benchmarks and exit");
+    cmd->add_option("--benchmark", s->extra,
+                    "Pass an option to Google Benchmark, e.g. --benchmark=--benchmark_format=json")
+        ->allow_extra_args(false);
+    return [s]() -> int {
+        applyCommonOptions(s->common);
+#if defined(RIME_WITH_BENCH)
+        std::vector<std::string> args{"rime bench"};
+        if (!s->filter.empty()) args.push_back("--benchmark_filter=" + s->filter);
+        if (s->list) args.push_back("--benchmark_list_tests=true");
+        for (const auto& e : s->extra) args.push_back(e);
+        std::vector<char*> argv;
+        for (auto& a : args) argv.push_back(a.data());
+        int argc = static_cast<int>(argv.size());
+        benchmark::AddCustomContext("rime.cpu.threads",
+                                    std::to_string(s->common.threads == 0 ? -1
+                                                                          : s->common.threads));
+        if (core::cudaDeviceCount() > 0)
+            benchmark::AddCustomContext("rime.cuda", core::describeDevice(core::Device::Cuda));
+        benchmark::Initialize(&argc, argv.data());
+        if (benchmark::ReportUnrecognizedArguments(argc, argv.data())) return kExitBadInput;
+        benchmark::RunSpecifiedBenchmarks();
+        benchmark::Shutdown();
+        return kExitOk;
+#else
+        throw Error("this rime was built without benchmarks (-DRIME_BUILD_BENCH=OFF)");
+#endif
+    };
+}
+
+}  // namespace rime::cli

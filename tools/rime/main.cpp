@@ -1,0 +1,77 @@
+// rime: the command-line front end. Thin: parse, dispatch, and turn
+// exceptions into one clear message and a documented exit code.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+#include <map>
+#include <string>
+
+#include "commands.h"
+#include "core/error.h"
+#include "core/interrupt.h"
+#include "core/log.h"
+#include "exit_codes.h"
+#include "rime/version.h"
+
+namespace {
+
+void printError(const std::string& message) {
+    std::fprintf(stderr, "rime: error: %s\n", message.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    using namespace rime::cli;
+    CLI::App app{"rime: freezing soap films and thin-film rendering"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", std::string("rime ") + rime::kVersion + " (" +
+                                          rime::kGitRevision + ")");
+    app.footer("Exit codes: 0 success, 1 failure, 2 invalid input, 130 interrupted.\n"
+               "See docs/cli.md.");
+
+    std::map<CLI::App*, Runner> runners;
+    auto add = [&](Runner (*make)(CLI::App&)) {
+        const size_t before = app.get_subcommands({}).size();
+        Runner r = make(app);
+        runners[app.get_subcommands({})[before]] = std::move(r);
+    };
+    add(addCheckCommand);
+    add(addInfoCommand);
+    add(addBenchCommand);
+    add(addScatterCommand);
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        app.exit(e);
+        return kExitBadInput;
+    }
+
+    rime::core::installSignalHandlers();
+    try {
+        for (auto& [sub, run] : runners)
+            if (sub->parsed()) return run();
+        printError("no subcommand given");
+        return kExitBadInput;
+    } catch (const rime::Cancelled&) {
+        printError("interrupted; the frame in progress was discarded");
+        return kExitInterrupted;
+    } catch (const rime::InputError& e) {
+        printError(e.what());
+        return kExitBadInput;
+    } catch (const rime::Error& e) {
+        printError(e.what());
+        return kExitFailure;
+    } catch (const std::exception& e) {
+        printError(std::string("internal error: ") + e.what());
+        return kExitFailure;
+    }
+}
