@@ -1,0 +1,41 @@
+// rime info: describe cache files (VDB today; EXR joins with the renderer).
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "core/error.h"
+#include "exit_codes.h"
+#include "io/vdb.h"
+#include "options.h"
+
+namespace rime::cli {
+
+Runner addInfoCommand(CLI::App& root) {
+    auto* cmd = root.add_subcommand("info", "Describe VDB caches: grids, attributes, bounds");
+    struct State {
+        CommonOptions common;
+        std::vector<std::string> files;
+    };
+    auto s = std::make_shared<State>();
+    cmd->add_option("files", s->files, "Files to describe")->required();
+    addCommonOptions(*cmd, s->common);
+    return [s]() -> int {
+        applyCommonOptions(s->common);
+        bool first = true;
+        for (const std::string& f : s->files) {
+            const std::string ext = std::filesystem::path(f).extension().string();
+            if (ext != ".vdb")
+                throw InputError(f + ": unsupported file type '" + ext + "'; expected .vdb");
+            if (!std::filesystem::exists(f)) throw InputError(f + ": no such file");
+            if (!first) std::printf("\n");
+            first = false;
+            const std::string text = io::describeVdbFile(f);
+            std::fwrite(text.data(), 1, text.size(), stdout);
+        }
+        return kExitOk;
+    };
+}
+
+}  // namespace rime::cli

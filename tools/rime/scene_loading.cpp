@@ -1,0 +1,27 @@
+#include "scene_loading.h"
+
+#include <cstdio>
+
+namespace rime::cli {
+
+std::optional<scene::Scene> loadSceneForCommand(const std::string& path,
+                                                const CommonOptions& common,
+                                                const std::vector<std::string>& extra) {
+    std::vector<std::string> overrides = sceneOverrides(common);
+    overrides.insert(overrides.end(), extra.begin(), extra.end());
+    scene::LoadResult r = scene::loadScene(path, overrides);
+    if (!r.ok()) {
+        const std::string text = scene::formatDiagnostics(r.diagnostics);
+        std::fwrite(text.data(), 1, text.size(), stderr);
+        return std::nullopt;
+    }
+    return std::move(r.scene);
+}
+
+std::string sceneValueError(const scene::Scene& s, const std::string& key,
+                            const std::string& message) {
+    scene::Diagnostic d{s.location(key), key, message};
+    return d.toString();
+}
+
+}  // namespace rime::cli
