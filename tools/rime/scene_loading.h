@@ -11,7 +11,7 @@
 namespace rime::cli {
 
 // Loads `path` with the common options' overrides. Prints all diagnostics
-// and returns nullopt if the scene is invalid. Throws IoError if unreadable.
+// (or why the file cannot be read) and returns nullopt if it is unusable.
 std::optional<scene::Scene> loadSceneForCommand(const std::string& path,
                                                 const CommonOptions& common,
                                                 const std::vector<std::string>& extra = {});
