@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/error.h"
+#include "core/frames.h"
 #include "scene/frame_syntax.h"
 #include "scene/suggest.h"
 #include "scene/text.h"
@@ -217,9 +219,22 @@ std::optional<std::string> KeySpec::problem(const Value& v) const {
                 return fail(quoteString(s) + " (" + *err + ")");
             return std::nullopt;
         }
+        case ValueKind::Path: {
+            // A frame placeholder (#### or %0Nd) must be well formed, so
+            // `rime check` catches a bad output pattern before any run.
+            const std::string& s = std::get<std::string>(v);
+            if (s.find_first_of("#%") == std::string::npos) return std::nullopt;
+            try {
+                core::FramePattern pattern(s);
+            } catch (const InputError& e) {
+                return std::optional<std::string>(std::string("expected a path or frame pattern (one "
+                                                              "run of # or one %0Nd), found ") +
+                                                  quoteString(s) + ": " + e.what());
+            }
+            return std::nullopt;
+        }
         case ValueKind::Bool:
         case ValueKind::String:
-        case ValueKind::Path:
         case ValueKind::TableArray: return std::nullopt;
     }
     return std::nullopt;

@@ -150,3 +150,18 @@ TEST(Overrides, AllOverrideErrorsInCommandLineOrder) {
 }
 
 }  // namespace
+
+namespace {
+// A malformed frame placeholder in an output path is caught at load time.
+TEST(PathPattern, BadPlaceholderIsADiagnostic) {
+    const auto r = rime::scene::loadSceneFromString("[output]\npoints = \"a.##.b.##.vdb\"\n",
+                                                    "p.toml");
+    ASSERT_EQ(r.diagnostics.size(), 1u);
+    EXPECT_EQ(r.diagnostics[0].toString().rfind(
+                  "p.toml:2:10: error: output.points: expected a path or frame pattern", 0),
+              0u)
+        << r.diagnostics[0].toString();
+    EXPECT_TRUE(rime::scene::loadSceneFromString("[output]\npoints = \"a.%04d.vdb\"\n", "p.toml")
+                    .ok());
+}
+}  // namespace
