@@ -24,6 +24,11 @@ find_package(Threads REQUIRED)
 if(RIME_CUDA)
   set(CMAKE_CUDA_ARCHITECTURES ${RIME_CUDA_ARCH})
   enable_language(CUDA)
+  if(NOT DEFINED CMAKE_CUDA20_STANDARD_COMPILE_OPTION)
+    # CMake < 3.26 doesn't know that nvcc >= 12 accepts C++20 (Debian 12 has 3.25).
+    set(CMAKE_CUDA20_STANDARD_COMPILE_OPTION "-std=c++20")
+    set(CMAKE_CUDA20_EXTENSION_COMPILE_OPTION "-std=c++20")
+  endif()
   set(CMAKE_CUDA_STANDARD 20)
   set(CMAKE_CUDA_STANDARD_REQUIRED ON)
   set(CMAKE_CUDA_RUNTIME_LIBRARY Static)  # binaries run on GPU machines without a toolkit

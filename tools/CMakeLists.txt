@@ -20,7 +20,9 @@ endif()
 # The engine benchmarks alone, for the GPU machine (see tools/gpu-check.sh).
 if(TARGET rime_engine_bench)
   add_executable(rime-engine-bench bench/engine_bench_main.cpp)
-  target_link_libraries(rime-engine-bench PRIVATE rime_engine_bench benchmark::benchmark)
+  # benchmark::benchmark comes through rime_engine_bench: the imported target
+  # from engine/'s find_package is not visible in this directory.
+  target_link_libraries(rime-engine-bench PRIVATE rime_engine_bench)
   set_target_properties(rime-engine-bench PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin BUILD_RPATH "\$ORIGIN")
 endif()

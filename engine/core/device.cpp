@@ -3,6 +3,7 @@
 // (cuda_runtime_api.h); no nvcc is needed here.
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <new>
 #include <sstream>
 #include <string>
@@ -10,6 +11,7 @@
 #include "device.h"
 #include "error.h"
 #include "memory.h"
+#include "parallel.h"
 
 #if defined(RIME_HAS_CUDA)
 #include <cuda_runtime_api.h>
@@ -99,8 +101,17 @@ std::vector<Device> compiledDevices() {
 
 std::string describeDevice(Device d) {
     if (d == Device::Cpu) {
+        std::string model = "unknown processor";
+        std::ifstream info("/proc/cpuinfo");
+        for (std::string line; std::getline(info, line);) {
+            if (line.rfind("model name", 0) == 0) {
+                const size_t colon = line.find(':');
+                if (colon != std::string::npos) model = line.substr(colon + 2);
+                break;
+            }
+        }
         std::ostringstream s;
-        s << "cpu";
+        s << "cpu " << model << ", " << threadCount() << " threads";
         return s.str();
     }
 #if defined(RIME_HAS_CUDA)

@@ -2,6 +2,8 @@
 //
 //   ParallelFor(device, n, f)              f(i) for i in [0, n)
 //   Reduce(device, n, identity, f, op)     op-fold of f(i), fixed block order
+//                                          (op associative and commutative:
+//                                          CUDA folds interleaved subsequences)
 //   ExclusiveScan(device, in, out, n)      prefix sums, returns the total
 //   SortByKey(device, keys, values, n)     stable radix sort of (key, value)
 //   Compact(device, n, pred, outIndices)   stable list of i with pred(i)
@@ -16,7 +18,8 @@
 // of kBlock elements whatever the thread count, reduce each block
 // sequentially and combine the partials in block order, so CPU results are
 // bit-identical for any --threads. CUDA results are deterministic run to
-// run on one GPU, and agree with the CPU to rounding.
+// run on one GPU; CUDA float/double scans follow the CPU's order exactly and
+// give its bits, CUDA Reduce agrees with the CPU to rounding.
 #pragma once
 
 #include <cstdint>
@@ -103,7 +106,9 @@ float ExclusiveScan(Device device, const float* in, float* out, int64_t n);
 double ExclusiveScan(Device device, const double* in, double* out, int64_t n);
 
 // Stable sort of `values` by `keys` (both permuted in place). Only the low
-// `keyBits` bits of each key are significant (fewer bits, fewer passes).
+// `keyBits` bits of each key are significant (fewer bits, fewer passes);
+// keys must be < 2^keyBits, since the CPU sorts whole 8-bit digits and CUDA
+// exactly keyBits bits, which order keys with higher bits set differently.
 void SortByKey(Device device, uint32_t* keys, uint32_t* values, int64_t n, int keyBits = 32);
 void SortByKey(Device device, uint64_t* keys, uint32_t* values, int64_t n, int keyBits = 64);
 

@@ -31,7 +31,9 @@ void cudaLaunchUnavailable(const char* primitive) {
 
 namespace {
 
+#if !defined(RIME_HAS_CUDA)
 [[noreturn]] void noCuda(const char* what) { detail::cudaLaunchUnavailable(what); }
+#endif
 
 template <typename T>
 T cpuExclusiveScan(const T* in, T* out, int64_t n) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 
 #include "xpu.h"
 
@@ -18,7 +19,13 @@ struct Span {
     RIME_XPU_INLINE T* data() const { return ptr; }
     RIME_XPU_INLINE T* begin() const { return ptr; }
     RIME_XPU_INLINE T* end() const { return ptr + count; }
-    RIME_XPU_INLINE operator Span<const T>() const { return {ptr, count}; }
+    // Span<T> -> Span<const T>; absent when T is already const (nvcc warns
+    // about a conversion to the class's own type).
+    template <typename U = T>
+        requires(!std::is_const_v<U>)
+    RIME_XPU_INLINE operator Span<const U>() const {
+        return {ptr, count};
+    }
 };
 
 }  // namespace rime::core

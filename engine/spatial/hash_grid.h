@@ -84,7 +84,15 @@ struct NeighborLists {
 
 class HashGrid {
 public:
-    explicit HashGrid(core::Device device) : mDevice(device) {}
+    // Every buffer is created on `device` (an empty Buffer would default to
+    // the CPU, and resize() keeps a buffer's device).
+    explicit HashGrid(core::Device device)
+        : mDevice(device),
+          mSortedPositions(device, 0),
+          mSortedIndex(device, 0),
+          mBucketStart(device, 0),
+          mBucketEnd(device, 0),
+          mKeys(device, 0) {}
 
     core::Device device() const { return mDevice; }
 

@@ -4,11 +4,15 @@
 
 #include <cuda_runtime.h>
 
+#include <climits>
 #include <cstdint>
+#include <new>
 #include <sstream>
+#include <type_traits>
 #include <vector>
 
 #include "../error.h"
+#include "primitives_cuda.h"
 
 namespace rime::core::cuda {
 
@@ -20,41 +24,58 @@ inline void check(cudaError_t e, const char* what, const char* file, int line) {
 }
 #define RIME_CUDA_CHECK(x) ::rime::core::cuda::check((x), #x, __FILE__, __LINE__)
 
+// Debug builds wait after each launch so that a fault is reported at the
+// launch that caused it rather than at some later, unrelated call.
+#if defined(NDEBUG)
+#define RIME_CUDA_DEBUG_SYNC() ((void)0)
+#else
+#define RIME_CUDA_DEBUG_SYNC() RIME_CUDA_CHECK(cudaDeviceSynchronize())
+#endif
+
 inline constexpr int kThreads = 256;
 
+// Grid-stride so that any n fits in the grid limit; for the usual sizes each
+// thread handles exactly one index.
 template <typename F>
 __global__ void forKernel(int64_t n, F f) {
-    const int64_t i = static_cast<int64_t>(blockIdx.x) * blockDim.x + threadIdx.x;
-    if (i < n) f(i);
+    const int64_t stride = static_cast<int64_t>(gridDim.x) * blockDim.x;
+    for (int64_t i = static_cast<int64_t>(blockIdx.x) * blockDim.x + threadIdx.x; i < n;
+         i += stride)
+        f(i);
+}
+
+inline unsigned gridFor(int64_t blocks) {
+    return static_cast<unsigned>(blocks < INT_MAX ? blocks : INT_MAX);
 }
 
 template <typename F>
 void launch(int64_t n, F f) {
-    const int64_t blocks = (n + kThreads - 1) / kThreads;
-    forKernel<<<static_cast<unsigned>(blocks), kThreads>>>(n, f);
+    forKernel<<<gridFor((n + kThreads - 1) / kThreads), kThreads>>>(n, f);
     RIME_CUDA_CHECK(cudaGetLastError());
-#if !defined(NDEBUG)
-    RIME_CUDA_CHECK(cudaDeviceSynchronize());  // attribute faults to their launch
-#endif
+    RIME_CUDA_DEBUG_SYNC();
 }
 
 // One CUDA block folds one kBlock-sized slice of the input (the same slices
 // as the CPU backend); each thread folds a strided subsequence, then a fixed
 // shared-memory tree combines the threads. The order depends only on n, so
-// the result is the same on every run.
+// the result is the same on every run (but is not the CPU's serial order).
 template <int BlockElems, typename T, typename F, typename Op>
 __global__ void reduceKernel(int64_t n, T identity, F f, Op op, T* partial) {
-    __shared__ T shared[kThreads];
+    // Raw storage: a __shared__ T would need T to have a trivial default
+    // constructor, which user structs with member initialisers lack.
+    __shared__ alignas(T) unsigned char storage[sizeof(T) * kThreads];
+    T* shared = reinterpret_cast<T*>(storage);
     const int64_t base = static_cast<int64_t>(blockIdx.x) * BlockElems;
     T acc = identity;
     for (int k = threadIdx.x; k < BlockElems; k += kThreads) {
         const int64_t i = base + k;
         if (i < n) acc = op(acc, f(i));
     }
-    shared[threadIdx.x] = acc;
+    new (&shared[threadIdx.x]) T(acc);
     __syncthreads();
     for (int stride = kThreads / 2; stride > 0; stride /= 2) {
-        if (threadIdx.x < stride) shared[threadIdx.x] = op(shared[threadIdx.x], shared[threadIdx.x + stride]);
+        if (threadIdx.x < stride)
+            shared[threadIdx.x] = op(shared[threadIdx.x], shared[threadIdx.x + stride]);
         __syncthreads();
     }
     if (threadIdx.x == 0) partial[blockIdx.x] = shared[0];
@@ -62,17 +83,21 @@ __global__ void reduceKernel(int64_t n, T identity, F f, Op op, T* partial) {
 
 template <typename T, typename F, typename Op>
 T reduce(int64_t n, T identity, F f, Op op) {
-    constexpr int64_t kElems = 4096;  // == core::kBlock
+    static_assert(std::is_trivially_copyable_v<T>, "Reduce copies partials with cudaMemcpy");
+    constexpr int64_t kElems = 4096;  // == core::kBlock, the CPU backend's slices
     const int64_t blocks = (n + kElems - 1) / kElems;
-    T* partial = nullptr;
-    RIME_CUDA_CHECK(cudaMalloc(&partial, sizeof(T) * blocks));
-    reduceKernel<kElems><<<static_cast<unsigned>(blocks), kThreads>>>(n, identity, f, op, partial);
-    cudaError_t launchError = cudaGetLastError();
-    std::vector<T> host(static_cast<size_t>(blocks));
-    cudaError_t copyError = cudaMemcpy(host.data(), partial, sizeof(T) * blocks, cudaMemcpyDeviceToHost);
-    cudaFree(partial);
-    RIME_CUDA_CHECK(launchError);
-    RIME_CUDA_CHECK(copyError);
+    if (blocks > INT_MAX) throw CudaError("Reduce: input too large for one grid");
+    std::vector<T> host(static_cast<size_t>(blocks), identity);
+    {
+        ScratchLease scratch(sizeof(T) * static_cast<size_t>(blocks));
+        T* partial = static_cast<T*>(scratch.data());
+        reduceKernel<kElems><<<static_cast<unsigned>(blocks), kThreads>>>(n, identity, f, op,
+                                                                         partial);
+        RIME_CUDA_CHECK(cudaGetLastError());
+        // Synchronous: also reports a fault inside the kernel.
+        RIME_CUDA_CHECK(cudaMemcpy(host.data(), partial, sizeof(T) * host.size(),
+                                   cudaMemcpyDeviceToHost));
+    }
     T total = identity;
     for (const T& p : host) total = op(total, p);  // block order, as on the CPU
     return total;

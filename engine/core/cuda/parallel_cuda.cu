@@ -1,0 +1,264 @@
+// CUDA implementations of the non-templated primitives (primitives_cuda.h).
+// This is the only translation unit that includes CUB: CUB's templates cost
+// tens of seconds of nvcc time, so they are instantiated here once, for the
+// few types the interface offers, and nowhere else.
+#include <cub/device/device_radix_sort.cuh>
+#include <cub/device/device_scan.cuh>
+
+#include <algorithm>
+#include <mutex>
+
+#include "../parallel.h"
+#include "launch.cuh"
+#include "primitives_cuda.h"
+
+namespace rime::core::cuda {
+
+static_assert(kBlock == 4096, "reduce() in launch.cuh slices the input like kBlock");
+
+namespace {
+
+// ---------------------------------------------------------------- scratch ---
+
+std::mutex gScratchMutex;
+void* gScratch = nullptr;
+std::size_t gScratchBytes = 0;
+
+// Offsets inside one scratch allocation, each aligned for any type CUB or we
+// put there (cudaMalloc itself returns 256-byte aligned memory).
+class ScratchLayout {
+public:
+    std::size_t add(std::size_t bytes) {
+        const std::size_t at = mBytes;
+        mBytes += (bytes + kAlign - 1) / kAlign * kAlign;
+        return at;
+    }
+    std::size_t bytes() const { return mBytes; }
+
+private:
+    static constexpr std::size_t kAlign = 256;
+    std::size_t mBytes = 0;
+};
+
+template <typename T>
+T* at(const ScratchLease& s, std::size_t offset) {
+    return reinterpret_cast<T*>(static_cast<unsigned char*>(s.data()) + offset);
+}
+
+// -------------------------------------------------------- integer scans ---
+
+template <typename T>
+T cubExclusiveScan(const T* in, T* out, int64_t n) {
+    if (n <= 0) return T(0);
+    std::size_t tempBytes = 0;
+    RIME_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(nullptr, tempBytes, in, out, n));
+    ScratchLayout layout;
+    const std::size_t lastAt = layout.add(2 * sizeof(T));  // {last input, last output}
+    const std::size_t tempAt = layout.add(tempBytes);
+    ScratchLease scratch(layout.bytes());
+    T* last = at<T>(scratch, lastAt);
+    // Saved before the scan: with in == out it overwrites the last input.
+    RIME_CUDA_CHECK(cudaMemcpyAsync(last, in + n - 1, sizeof(T), cudaMemcpyDeviceToDevice));
+    RIME_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(at<void>(scratch, tempAt), tempBytes, in, out,
+                                                  n));
+    RIME_CUDA_CHECK(
+        cudaMemcpyAsync(last + 1, out + n - 1, sizeof(T), cudaMemcpyDeviceToDevice));
+    T host[2];
+    RIME_CUDA_CHECK(cudaMemcpy(host, last, sizeof(host), cudaMemcpyDeviceToHost));
+    return static_cast<T>(host[0] + host[1]);
+}
+
+// ---------------------------------------------------- floating-point scans ---
+//
+// The CPU backend's algorithm, step for step: (1) a serial sum of each
+// kBlock slice, (2) a serial exclusive scan of those sums, (3) a serial scan
+// of each slice from its prefix. The serial parts run on one thread per
+// slice over a tile staged in shared memory by the whole CUDA block. IEEE
+// additions in the same order give the same bits on both devices, and the
+// order depends only on n. It is latency-bound (a chain of kBlock dependent
+// adds per slice) rather than bandwidth-bound, a price paid for determinism.
+
+constexpr int kStageThreads = 128;
+
+template <typename T>
+__device__ int stageTile(const T* src, int64_t n, int64_t base, T* tile) {
+    const int64_t left = n - base;
+    const int count = static_cast<int>(left < kBlock ? left : kBlock);
+    for (int k = threadIdx.x; k < count; k += blockDim.x) tile[k] = src[base + k];
+    __syncthreads();
+    return count;
+}
+
+template <typename T>
+__global__ void __launch_bounds__(kStageThreads) sliceSumKernel(const T* in, int64_t n,
+                                                                 T* sliceSum) {
+    __shared__ T tile[kBlock];
+    const int count = stageTile(in, n, static_cast<int64_t>(blockIdx.x) * kBlock, tile);
+    if (threadIdx.x != 0) return;
+    T acc = T(0);
+#pragma unroll 16
+    for (int k = 0; k < count; ++k) acc += tile[k];
+    sliceSum[blockIdx.x] = acc;
+}
+
+// One CUDA block: the slice sums become slice prefixes; *total gets the sum.
+template <typename T>
+__global__ void __launch_bounds__(kStageThreads) scanSliceSumsKernel(T* sums, int64_t count,
+                                                                      T* total) {
+    __shared__ T tile[kBlock];
+    T acc = T(0);  // meaningful in thread 0 only
+    for (int64_t base = 0; base < count; base += kBlock) {
+        const int m = stageTile(sums, count, base, tile);
+        if (threadIdx.x == 0) {
+            for (int k = 0; k < m; ++k) {
+                const T v = tile[k];
+                tile[k] = acc;
+                acc += v;
+            }
+        }
+        __syncthreads();
+        for (int k = threadIdx.x; k < m; k += blockDim.x) sums[base + k] = tile[k];
+        __syncthreads();  // the next chunk reuses the tile
+    }
+    if (threadIdx.x == 0) *total = acc;
+}
+
+// `in` and `out` may alias: each block stages its whole slice before writing it.
+template <typename T>
+__global__ void __launch_bounds__(kStageThreads) sliceScanKernel(const T* in, T* out, int64_t n,
+                                                                  const T* slicePrefix) {
+    __shared__ T tile[kBlock];
+    const int64_t base = static_cast<int64_t>(blockIdx.x) * kBlock;
+    const int count = stageTile(in, n, base, tile);
+    if (threadIdx.x == 0) {
+        T acc = slicePrefix[blockIdx.x];
+#pragma unroll 16
+        for (int k = 0; k < count; ++k) {
+            const T v = tile[k];
+            tile[k] = acc;
+            acc += v;
+        }
+    }
+    __syncthreads();
+    for (int k = threadIdx.x; k < count; k += blockDim.x) out[base + k] = tile[k];
+}
+
+template <typename T>
+T blockedExclusiveScan(const T* in, T* out, int64_t n) {
+    if (n <= 0) return T(0);
+    const int64_t slices = detail::blockCount(n);
+    if (slices > INT_MAX) throw CudaError("ExclusiveScan: input too large for one grid");
+    ScratchLayout layout;
+    const std::size_t sumsAt = layout.add(sizeof(T) * static_cast<std::size_t>(slices));
+    const std::size_t totalAt = layout.add(sizeof(T));
+    ScratchLease scratch(layout.bytes());
+    T* sums = at<T>(scratch, sumsAt);
+    T* total = at<T>(scratch, totalAt);
+    const unsigned grid = static_cast<unsigned>(slices);
+    sliceSumKernel<<<grid, kStageThreads>>>(in, n, sums);
+    RIME_CUDA_CHECK(cudaGetLastError());
+    scanSliceSumsKernel<<<1, kStageThreads>>>(sums, slices, total);
+    RIME_CUDA_CHECK(cudaGetLastError());
+    sliceScanKernel<<<grid, kStageThreads>>>(in, out, n, sums);
+    RIME_CUDA_CHECK(cudaGetLastError());
+    T host = T(0);
+    RIME_CUDA_CHECK(cudaMemcpy(&host, total, sizeof(T), cudaMemcpyDeviceToHost));
+    return host;
+}
+
+// ------------------------------------------------------------------- sort ---
+
+template <typename K>
+void cubSortByKey(K* keys, uint32_t* values, int64_t n, int keyBits) {
+    if (n <= 1) return;
+    // Same clamp as the CPU backend; CUB then looks at bits [0, keyBits) only.
+    keyBits = std::clamp(keyBits, 1, static_cast<int>(sizeof(K) * 8));
+    const std::size_t keyBytes = sizeof(K) * static_cast<std::size_t>(n);
+    const std::size_t valueBytes = sizeof(uint32_t) * static_cast<std::size_t>(n);
+
+    // The double-buffer form needs less temporary storage than the
+    // out-of-place one; its ping-pong halves come from the scratch.
+    cub::DoubleBuffer<K> k(keys, nullptr);
+    cub::DoubleBuffer<uint32_t> v(values, nullptr);
+    std::size_t tempBytes = 0;
+    RIME_CUDA_CHECK(cub::DeviceRadixSort::SortPairs(nullptr, tempBytes, k, v, n, 0, keyBits));
+
+    ScratchLayout layout;
+    const std::size_t keysAt = layout.add(keyBytes);
+    const std::size_t valuesAt = layout.add(valueBytes);
+    const std::size_t tempAt = layout.add(tempBytes);
+    ScratchLease scratch(layout.bytes());
+    k = cub::DoubleBuffer<K>(keys, at<K>(scratch, keysAt));
+    v = cub::DoubleBuffer<uint32_t>(values, at<uint32_t>(scratch, valuesAt));
+    RIME_CUDA_CHECK(cub::DeviceRadixSort::SortPairs(at<void>(scratch, tempAt), tempBytes, k, v,
+                                                    n, 0, keyBits));
+    // An odd number of passes leaves the result in the scratch halves.
+    if (k.Current() != keys)
+        RIME_CUDA_CHECK(cudaMemcpyAsync(keys, k.Current(), keyBytes, cudaMemcpyDeviceToDevice));
+    if (v.Current() != values)
+        RIME_CUDA_CHECK(
+            cudaMemcpyAsync(values, v.Current(), valueBytes, cudaMemcpyDeviceToDevice));
+    RIME_CUDA_DEBUG_SYNC();
+}
+
+}  // namespace
+
+// ------------------------------------------------------------ ScratchLease ---
+
+ScratchLease::ScratchLease(std::size_t bytes) {
+    gScratchMutex.lock();
+    try {
+        if (bytes > gScratchBytes) {
+            // Growth by half again at least, so a slowly growing n does not
+            // reallocate on every call.
+            const std::size_t grown = std::max(bytes, gScratchBytes + gScratchBytes / 2);
+            if (gScratch) {
+                // Earlier leases' kernels may still be using it.
+                RIME_CUDA_CHECK(cudaDeviceSynchronize());
+                RIME_CUDA_CHECK(cudaFree(gScratch));
+                gScratch = nullptr;
+                gScratchBytes = 0;
+            }
+            RIME_CUDA_CHECK(cudaMalloc(&gScratch, grown));
+            gScratchBytes = grown;
+        }
+    } catch (...) {
+        gScratchMutex.unlock();
+        throw;
+    }
+    mPtr = gScratch;
+}
+
+// The scratch itself is never freed: the process's exit releases it, and a
+// cudaFree from a static destructor could run after the runtime shut down.
+ScratchLease::~ScratchLease() { gScratchMutex.unlock(); }
+
+// --------------------------------------------------------------- interface ---
+
+int32_t exclusiveScan(const int32_t* in, int32_t* out, int64_t n) {
+    return cubExclusiveScan(in, out, n);
+}
+uint32_t exclusiveScan(const uint32_t* in, uint32_t* out, int64_t n) {
+    return cubExclusiveScan(in, out, n);
+}
+int64_t exclusiveScan(const int64_t* in, int64_t* out, int64_t n) {
+    return cubExclusiveScan(in, out, n);
+}
+uint64_t exclusiveScan(const uint64_t* in, uint64_t* out, int64_t n) {
+    return cubExclusiveScan(in, out, n);
+}
+float exclusiveScan(const float* in, float* out, int64_t n) {
+    return blockedExclusiveScan(in, out, n);
+}
+double exclusiveScan(const double* in, double* out, int64_t n) {
+    return blockedExclusiveScan(in, out, n);
+}
+
+void sortByKey(uint32_t* keys, uint32_t* values, int64_t n, int keyBits) {
+    cubSortByKey(keys, values, n, keyBits);
+}
+void sortByKey(uint64_t* keys, uint32_t* values, int64_t n, int keyBits) {
+    cubSortByKey(keys, values, n, keyBits);
+}
+
+}  // namespace rime::core::cuda
