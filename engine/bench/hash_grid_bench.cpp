@@ -3,10 +3,10 @@
 // surface-like points (a unit sphere), for 1M and 16M points per device.
 #include <benchmark/benchmark.h>
 
-#include <chrono>
 #include <cmath>
 #include <vector>
 
+#include "bench_timing.h"
 #include "core/buffer.h"
 #include "core/device.h"
 #include "core/memory.h"
@@ -33,29 +33,14 @@ Buffer<Vec3f> spherePoints(Device d, int64_t n) {
     return p;
 }
 
-bool usable(benchmark::State& state, Device d) {
-    if (d == Device::Cuda && rime::core::cudaDeviceCount() == 0) {
-        state.SkipWithError("no CUDA GPU");
-        return false;
-    }
-    return true;
-}
-
 template <typename F>
 void timed(benchmark::State& state, Device d, F&& body) {
-    for (auto _ : state) {
-        rime::core::deviceSynchronize(d);
-        const auto t0 = std::chrono::steady_clock::now();
-        body();
-        rime::core::deviceSynchronize(d);
-        const auto t1 = std::chrono::steady_clock::now();
-        state.SetIterationTime(std::chrono::duration<double>(t1 - t0).count());
-    }
+    rime::bench::timeIterations(state, d, rime::bench::noPrepare, body);
     state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 
 void BM_HashGridBuild(benchmark::State& state, Device d) {
-    if (!usable(state, d)) return;
+    if (rime::bench::skipUnavailable(state, d)) return;
     const int64_t n = state.range(0);
     const Buffer<Vec3f> p = spherePoints(d, n);
     const float radius = std::sqrt(30.0f * 4.0f / static_cast<float>(n));
@@ -64,7 +49,7 @@ void BM_HashGridBuild(benchmark::State& state, Device d) {
 }
 
 void BM_HashGridQuery(benchmark::State& state, Device d) {
-    if (!usable(state, d)) return;
+    if (rime::bench::skipUnavailable(state, d)) return;
     const int64_t n = state.range(0);
     const Buffer<Vec3f> p = spherePoints(d, n);
     const float radius = std::sqrt(30.0f * 4.0f / static_cast<float>(n));

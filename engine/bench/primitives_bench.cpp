@@ -17,6 +17,7 @@
 #include "core/buffer.h"
 #include "core/device.h"
 #include "core/memory.h"
+#include "bench_timing.h"
 #include "core/parallel.h"
 #include "core/rng.h"
 
@@ -69,30 +70,9 @@ int64_t compactOdd(Device d, const uint32_t* x, int64_t n, uint32_t* out) {
 
 // -------------------------------------------------------------- timing ---
 
-bool skipUnavailable(benchmark::State& state, Device d) {
-    if (d == Device::Cuda && rime::core::cudaDeviceCount() == 0) {
-        state.SkipWithError(rime::core::cudaCompiled() ? "no GPU" : "built without CUDA");
-        return true;
-    }
-    return false;
-}
-
-// Times body() per iteration, after prepare() (untimed) and from a
-// synchronised device to a synchronised device.
-template <typename Prepare, typename Body>
-void timeIterations(benchmark::State& state, Device d, Prepare&& prepare, Body&& body) {
-    for (auto _ : state) {
-        prepare();
-        rime::core::deviceSynchronize(d);
-        const auto t0 = std::chrono::steady_clock::now();
-        body();
-        rime::core::deviceSynchronize(d);
-        const auto t1 = std::chrono::steady_clock::now();
-        state.SetIterationTime(std::chrono::duration<double>(t1 - t0).count());
-    }
-}
-
-void noPrepare() {}
+using rime::bench::noPrepare;
+using rime::bench::skipUnavailable;
+using rime::bench::timeIterations;
 
 // ---------------------------------------------------------- benchmarks ---
 

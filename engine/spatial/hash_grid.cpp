@@ -21,7 +21,7 @@ namespace {
 uint32_t tableSizeFor(int64_t points) {
     // About two buckets per point keeps collisions rare; at least 1024.
     uint64_t size = 1024;
-    while (size < static_cast<uint64_t>(points) * 2 && size < (uint64_t(1) << 31)) size <<= 1;
+    while (size < static_cast<uint64_t>(points) * 2 && size < (uint64_t(1) << 30)) size <<= 1;
     return static_cast<uint32_t>(size);
 }
 

@@ -40,12 +40,24 @@ struct HashGridView {
                 static_cast<int32_t>(floorf(p.z * invCellSize))};
     }
 
-    // Spatial hash of Teschner et al. 2003 (large primes, xor), masked.
+    // The bucket of a cell: the cell's Morton (Z-order) code, masked to the
+    // table size. Unlike a scrambling hash (Teschner et al. 2003), nearby
+    // cells get nearby buckets, so the sorted points and the bucket table are
+    // walked with locality by the 27-cell gather; distant cells that alias to
+    // one bucket are told apart by the cell filter below.
+    RIME_XPU_INLINE static uint32_t spreadBits(uint32_t v) {
+        v &= 0x3FFu;  // 10 bits per axis: 30-bit codes cover 2^30 buckets
+        v = (v | (v << 16)) & 0x030000FFu;
+        v = (v | (v << 8)) & 0x0300F00Fu;
+        v = (v | (v << 4)) & 0x030C30C3u;
+        v = (v | (v << 2)) & 0x09249249u;
+        return v;
+    }
     RIME_XPU_INLINE uint32_t bucketOf(const Vec3i& c) const {
-        const uint32_t h = (static_cast<uint32_t>(c.x) * 73856093u) ^
-                           (static_cast<uint32_t>(c.y) * 19349663u) ^
-                           (static_cast<uint32_t>(c.z) * 83492791u);
-        return h & bucketMask;
+        const uint32_t code = spreadBits(static_cast<uint32_t>(c.x)) |
+                              (spreadBits(static_cast<uint32_t>(c.y)) << 1) |
+                              (spreadBits(static_cast<uint32_t>(c.z)) << 2);
+        return code & bucketMask;
     }
 
     // Calls f(j, pj, r2) for every point j with |pj - p|^2 <= radius^2, in the
