@@ -40,3 +40,11 @@ if(RIME_BUILD_BENCH AND RIME_ENGINE_BENCH_SOURCES)
   add_library(rime_engine_bench OBJECT ${RIME_ENGINE_BENCH_SOURCES})
   target_link_libraries(rime_engine_bench PUBLIC rime_engine benchmark::benchmark)
 endif()
+
+# rime_granular: the Q-tensor/kinetic-theory solver for vibrated uniaxial
+# grains (docs/granular.md). Its own target so that Eigen stays out of
+# rime_engine; Eigen is confined to the few .cpp files that solve.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+file(GLOB RIME_GRANULAR_SOURCES CONFIGURE_DEPENDS granular/*.cpp)
+add_library(rime_granular STATIC ${RIME_GRANULAR_SOURCES})
+target_link_libraries(rime_granular PUBLIC rime_engine PRIVATE Eigen3::Eigen)

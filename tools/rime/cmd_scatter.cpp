@@ -11,7 +11,6 @@
 #include "core/frames.h"
 #include "core/interrupt.h"
 #include "core/log.h"
-#include "core/parallel.h"
 #include "core/progress.h"
 #include "exit_codes.h"
 #include "io/rasterize.h"
@@ -114,7 +113,7 @@ Runner addScatterCommand(CLI::App& root) {
         const double voxelSize = sc.getFloat("output.voxel_size");
 
         core::logInfo("scatter: ", params.count, " points, ", frames.size(), " frames on ",
-                      core::describeDevice(device), ", ", core::threadCount(), " CPU threads");
+                      core::describeDevice(device));
         core::Interrupter interrupter;
         core::ProgressReporter progress("scatter", static_cast<int64_t>(frames.size()),
                                         "frames");
