@@ -1,4 +1,4 @@
-// rime info: describe cache files (VDB today; EXR joins with the renderer).
+// rime info: describe cache files (VDB) and images (EXR).
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -7,13 +7,14 @@
 #include "commands.h"
 #include "core/error.h"
 #include "exit_codes.h"
+#include "io/exr_image.h"
 #include "io/vdb.h"
 #include "options.h"
 
 namespace rime::cli {
 
 Runner addInfoCommand(CLI::App& root) {
-    auto* cmd = root.add_subcommand("info", "Describe VDB caches: grids, attributes, bounds");
+    auto* cmd = root.add_subcommand("info", "Describe VDB caches (grids, attributes, bounds) and EXR images");
     struct State {
         CommonOptions common;
         std::vector<std::string> files;
@@ -26,12 +27,14 @@ Runner addInfoCommand(CLI::App& root) {
         bool first = true;
         for (const std::string& f : s->files) {
             const std::string ext = std::filesystem::path(f).extension().string();
-            if (ext != ".vdb")
-                throw InputError(f + ": unsupported file type '" + ext + "'; expected .vdb");
+            if (ext != ".vdb" && ext != ".exr")
+                throw InputError(f + ": unsupported file type '" + ext +
+                                 "'; expected .vdb or .exr");
             if (!std::filesystem::exists(f)) throw InputError(f + ": no such file");
             if (!first) std::printf("\n");
             first = false;
-            const std::string text = io::describeVdbFile(f);
+            const std::string text =
+                ext == ".exr" ? io::describeExrFile(f) : io::describeVdbFile(f);
             std::fwrite(text.data(), 1, text.size(), stdout);
         }
         return kExitOk;
