@@ -10,7 +10,7 @@ PACKAGES=(
   # libraries
   libembree-dev libopenvdb-dev libboost-dev libboost-iostreams-dev libblosc-dev
   libopenexr-dev libimath-dev libassimp-dev libeigen3-dev libtbb-dev
-  libgtest-dev libbenchmark-dev libtomlplusplus-dev libcli11-dev
+  libgtest-dev libbenchmark-dev libtomlplusplus-dev libcli11-dev zlib1g-dev
   # inspection and charts: vdb_print, pyopenvdb, exrheader, PNG conversion
   libopenvdb-tools python3-openvdb openexr python3-numpy python3-matplotlib
 )
