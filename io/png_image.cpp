@@ -42,8 +42,8 @@ void putChunk(std::vector<uint8_t>& out, const char type[4], const std::vector<u
 
 float linearToSrgb(float c) {
     c = std::clamp(std::isfinite(c) ? c : 0.0f, 0.0f, 1.0f);
-    const float e = c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-    return std::min(e, 1.0f);  // 1.055 - 0.055 rounds a hair above 1 in float
+    if (c >= 1.0f) return 1.0f;  // 1.055f - 0.055f is a hair below 1 in float
+    return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
 }
 
 void writePng(const std::string& path, int width, int height, int channels,
