@@ -1,0 +1,93 @@
+// Steady fields of the vibrated box (Berzi, Vescovi & Nadler 2025, section
+// 2): T^{1/2} from (2.14) with (2.18), and the full symmetric traceless Q
+// (five unknowns per node) from (2.13) with (2.23) and (2.24) or (2.25), ν
+// from (2.17). Walls normal to y vibrate; walls normal to x are static. The
+// boundary conditions on the static walls are derived in docs/granular.md.
+//
+// Units: lengths in d_v, T in (λω)², p in ρ_p (λω)².
+//
+// With the paper's φ = 0, (2.14) does not involve Q, so T is solved first
+// (its own Newton), then p (closed form for ⟨ν⟩ = ν̄), then Q with T fixed:
+// the coupled Jacobian is block-triangular and this is the same Newton.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "granular/constants.h"
+
+namespace rime::granular {
+
+// The start of the orientation solve: isotropic (Q = 0), or a weak uniaxial
+// seed S0 (d d - I/3) along an axis, to find other stable solutions.
+enum class InitialAlignment { Isotropic, X, Y, Z };
+
+struct BoxProblem {
+    GrainProperties grain;
+    double lx = 10.0, ly = 10.0;  // box, d_v
+    int nx = 41, ny = 41;         // nodes per direction, walls included
+    double bOverAlpha = 0.0;      // b~/α~
+    double cOverAlpha = 0.0;      // c~/α~
+    double delta = 0.3;           // δ, d_v
+    double gamma = 0.1;           // γ, d_v
+    double varphi = 0.0;          // φ of (2.12); only 0 is supported so far
+    double nuBar = 0.4;           // mean volume fraction
+    std::optional<double> pressure;  // given p, or solved so that <ν> = ν̄
+    int maxIterations = 200;      // per Newton solve
+    double tolerance = 1e-10;     // on the max-norm residual, relative to its start
+    // First pseudo-time step of the continuation (in units d_v/(λω) up to the
+    // rotational-diffusion factor). Small enough that the first iterations
+    // follow the relaxation (2.2) from the isotropic start rather than jump:
+    // for r_g = +3/5 this reaches the paper's z-aligned core, a step of 1
+    // reaches a y-aligned one (docs/granular.md).
+    double initialPseudoTimeStep = 0.1;
+    // Solve only the diagonal of Q, holding Q_xy = Q_xz = Q_yz = 0, for
+    // scenes whose symmetry makes Q diagonal (the paper's box does). The
+    // off-diagonal unknowns stay in the system as identity rows for now.
+    bool diagonalOnly = false;
+    InitialAlignment initialAlignment = InitialAlignment::Isotropic;
+    double seedOrder = 0.05;  // S0 of a non-isotropic start
+    // Replaces the derived epsilon, for studies of the (2.15) reading only.
+    std::optional<double> epsilonOverride;
+};
+
+// Node (i, j) is at x = i lx/(nx-1), y = j ly/(ny-1); arrays are j*nx + i.
+struct BoxSolution {
+    int nx = 0, ny = 0;
+    double lx = 0.0, ly = 0.0;
+    DerivedConstants constants;
+    double pressure = 0.0;
+    std::vector<double> T, nu, S;
+    // Q components per node: xx, yy, zz, xy, xz, yz.
+    std::vector<double> Qxx, Qyy, Qzz, Qxy, Qxz, Qyz;
+    // The discrete functional whose stationary points are the solutions of
+    // (2.13) with (2.23): the integral over the box of
+    // T (a/2 tr Q² - b/3 tr Q³ + c/4 tr² Q²) + δ²/2 T |∇Q|², a = ν* - ν,
+    // plus that of δ² T_w²/(2γ) |[[Q]]|² along the vibrating walls, up to a
+    // positive factor. It ranks coexisting solutions (lower is preferred).
+    double freeEnergy = 0.0;
+    int iterationsT = 0, iterationsQ = 0;
+    std::vector<double> residualHistoryT, residualHistoryQ;
+
+    double meanNu() const;  // trapezoidal area average
+    int index(int i, int j) const { return j * nx + i; }
+};
+
+// A Newton solve that did not converge; what() includes the residual history.
+class ConvergenceError : public Error {
+public:
+    ConvergenceError(const std::string& what, std::vector<double> history)
+        : Error(what), mHistory(std::move(history)) {}
+    const std::vector<double>& history() const { return mHistory; }
+
+private:
+    std::vector<double> mHistory;
+};
+
+// Throws rime::InputError for bad parameters (including a grid smaller than
+// 5 x 5) and ConvergenceError when a Newton solve fails.
+BoxSolution solveBox(const BoxProblem& problem);
+
+}  // namespace rime::granular

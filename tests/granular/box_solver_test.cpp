@@ -1,0 +1,230 @@
+// The vibrated box against the paper's qualitative findings (section 3) and
+// the solver's own contracts: pressures, grid convergence, errors.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "core/error.h"
+#include "granular/box_solver.h"
+
+namespace rime::granular {
+namespace {
+
+// Section 3's parameters for each shape (Table 2 ratios from the figure
+// captions; δ = 0.4 for r_g = +1/3, 0.3 otherwise; γ = 0.1).
+BoxProblem paperProblem(double rg, int n) {
+    BoxProblem p;
+    p.grain.shapeFactor = rg;
+    p.nx = p.ny = n;
+    p.gamma = 0.1;
+    if (rg == 1.0 / 3.0) {
+        p.delta = 0.4;
+    } else if (rg > 0.0) {
+        p.bOverAlpha = 1.35;
+        p.cOverAlpha = 1.0;
+    } else if (rg < 0.0) {
+        p.bOverAlpha = 0.155;
+        p.cOverAlpha = 0.43;
+    }
+    return p;
+}
+
+double maxAbs(const std::vector<double>& v) {
+    double m = 0.0;
+    for (double x : v) m = std::max(m, std::abs(x));
+    return m;
+}
+
+// The "trapezoidal" less-ordered regions near the vibrating walls: along
+// x = l_x/2, S dips below half its centre value between the wall and the
+// nematic core (the wall layer itself may be anchored).
+void expectDisorderedBand(const BoxSolution& s) {
+    const int m = s.nx / 2, c = s.index(m, s.ny / 2);
+    double sMin = 1.0, yMin = 0.0;
+    for (int j = 0; j <= s.ny / 2; ++j) {
+        if (s.S[s.index(m, j)] < sMin) {
+            sMin = s.S[s.index(m, j)];
+            yMin = j * s.ly / (s.ny - 1);
+        }
+    }
+    EXPECT_LT(sMin, 0.5 * s.S[c]);
+    EXPECT_GT(yMin, 0.5);
+    EXPECT_LT(yMin, 4.0);
+}
+
+TEST(GranularBox, SpheresHaveHotVibratingWallsAndNearlyAdiabaticStaticWalls) {
+    const int n = 41, m = n / 2;
+    const BoxSolution s = solveBox(paperProblem(0.0, n));
+    const double tc = s.T[s.index(m, m)];
+    EXPECT_GT(s.T[s.index(m, 0)], 2.0 * tc);       // hot zone at a vibrating wall
+    EXPECT_GT(s.T[s.index(m, n - 1)], 2.0 * tc);
+    // Nearly adiabatic static walls (β = 228): along y = l_y/2, T varies by
+    // under 5% from the static walls to the centre, while towards the
+    // vibrating walls it more than doubles.
+    double lo = 1e300, hi = 0.0;
+    for (int i = 0; i < n; ++i) {
+        lo = std::min(lo, s.T[s.index(i, m)]);
+        hi = std::max(hi, s.T[s.index(i, m)]);
+    }
+    EXPECT_LT((hi - lo) / lo, 0.05);
+    // Symmetric box, symmetric field.
+    EXPECT_NEAR(s.T[s.index(0, m)], s.T[s.index(n - 1, m)], 1e-12);
+    EXPECT_NEAR(s.T[s.index(m, 0)], s.T[s.index(m, n - 1)], 1e-12);
+}
+
+TEST(GranularBox, SpheresHaveTheSameTemperatureAtNuBarFourAndFiveTenths) {
+    BoxProblem p = paperProblem(0.0, 31);
+    const BoxSolution a = solveBox(p);
+    p.nuBar = 0.5;
+    const BoxSolution b = solveBox(p);
+    for (size_t k = 0; k < a.T.size(); ++k) EXPECT_NEAR(a.T[k], b.T[k], 1e-12 * a.T[k]);
+    EXPECT_NEAR(b.meanNu(), 0.5, 1e-12);
+    EXPECT_GT(b.pressure, a.pressure);  // same T, denser: higher p
+}
+
+TEST(GranularBox, SolvedPressureMatchesPaperOnlyWithTheChosenEpsilonReading) {
+    // p such that <ν> = 0.4 (section 2.3). The paper used p = 0.4 for
+    // r_g = +1/3 and 0.18 for ±3/5. Since φ = 0, T and p depend on the shape
+    // only through ε, so spheres with ε overridden stand in for the reading
+    // (2.15) as printed (ε = 4.47 and 3.67), which lands far off.
+    struct Case {
+        double rg, paperP, printedEpsilon;
+    };
+    for (const Case c : {Case{1.0 / 3.0, 0.4, 4.4713}, Case{0.6, 0.18, 3.6713}}) {
+        BoxProblem p = paperProblem(0.0, 41);
+        p.epsilonOverride = epsilonLength(0.95, c.rg);
+        const BoxSolution chosen = solveBox(p);
+        EXPECT_NEAR(chosen.meanNu(), 0.4, 1e-12);
+        EXPECT_LT(std::abs(chosen.pressure / c.paperP - 1.0), 0.05) << chosen.pressure;
+        p.epsilonOverride = c.printedEpsilon;
+        const BoxSolution printed = solveBox(p);
+        EXPECT_GT(printed.pressure / c.paperP, 2.5) << printed.pressure;
+    }
+}
+
+TEST(GranularBox, TemperatureConvergesAtSecondOrder) {
+    double tc[3];
+    const int sizes[3] = {21, 41, 81};
+    for (int a = 0; a < 3; ++a) {
+        const BoxSolution s = solveBox(paperProblem(0.0, sizes[a]));
+        tc[a] = s.T[s.index(sizes[a] / 2, sizes[a] / 2)];
+    }
+    const double order = std::log2(std::abs(tc[0] - tc[1]) / std::abs(tc[1] - tc[2]));
+    EXPECT_NEAR(order, 2.0, 0.1);
+}
+
+TEST(GranularBox, ProlateOneThirdIsIsotropicInBulkAndAlignedWithZInCorners) {
+    const int n = 31, m = n / 2;
+    const BoxSolution s = solveBox(paperProblem(1.0 / 3.0, n));
+    EXPECT_LT(s.S[s.index(m, m)], 0.02);
+    // One node in from a corner: strong alignment, along z.
+    for (int k : {s.index(1, 1), s.index(n - 2, 1), s.index(1, n - 2), s.index(n - 2, n - 2)}) {
+        EXPECT_GT(s.S[k], 0.3);
+        EXPECT_GT(s.Qzz[k], std::max(s.Qxx[k], s.Qyy[k]));
+    }
+    EXPECT_NEAR(s.pressure, 0.4, 0.02);
+}
+
+TEST(GranularBox, OblateHasNematicCoreAlignedWithX) {
+    const int n = 31, m = n / 2;
+    const BoxSolution s = solveBox(paperProblem(-0.6, n));
+    const int c = s.index(m, m);
+    EXPECT_GT(s.S[c], 0.4);
+    EXPECT_GT(s.Qxx[c], std::max(s.Qyy[c], s.Qzz[c]));
+    expectDisorderedBand(s);
+    // The full five-component Q comes out diagonal, as symmetry demands.
+    EXPECT_LT(maxAbs(s.Qxy), 1e-10);
+    EXPECT_LT(maxAbs(s.Qxz), 1e-10);
+    EXPECT_LT(maxAbs(s.Qyz), 1e-10);
+}
+
+TEST(GranularBox, DiagonalOnlySolveMatchesTheFullQ) {
+    for (double rg : {-0.6, 1.0 / 3.0}) {
+        BoxProblem p = paperProblem(rg, 21);
+        const BoxSolution full = solveBox(p);
+        p.diagonalOnly = true;
+        const BoxSolution diag = solveBox(p);
+        EXPECT_EQ(maxAbs(diag.Qxy) + maxAbs(diag.Qxz) + maxAbs(diag.Qyz), 0.0);
+        for (size_t k = 0; k < full.Qxx.size(); ++k) {
+            EXPECT_NEAR(diag.Qxx[k], full.Qxx[k], 1e-9);
+            EXPECT_NEAR(diag.Qyy[k], full.Qyy[k], 1e-9);
+        }
+        EXPECT_NEAR(diag.freeEnergy, full.freeEnergy, 1e-9 * std::abs(full.freeEnergy));
+    }
+}
+
+TEST(GranularBox, ProlateThreeFifthsHasZCoreAsLowestFreeEnergyState) {
+    // Several stationary states coexist for r_g = +3/5. Of those reached from
+    // the four starts, the one with the lowest free energy is the paper's:
+    // a nematic core along z, tangent to all four walls.
+    const int n = 31, m = n / 2;
+    BoxProblem p = paperProblem(0.6, n);
+    p.initialAlignment = InitialAlignment::Z;
+    const BoxSolution z = solveBox(p);
+    const int c = z.index(m, m);
+    EXPECT_GT(z.S[c], 0.5);
+    EXPECT_GT(z.Qzz[c], std::max(z.Qxx[c], z.Qyy[c]));
+    expectDisorderedBand(z);
+    bool another = false;
+    for (InitialAlignment a : {InitialAlignment::Isotropic, InitialAlignment::X,
+                               InitialAlignment::Y}) {
+        p.initialAlignment = a;
+        const BoxSolution o = solveBox(p);
+        EXPECT_GE(o.freeEnergy, z.freeEnergy - 1e-12);
+        if (o.freeEnergy > z.freeEnergy + 1e-3) another = true;
+    }
+    EXPECT_TRUE(another) << "expected a second stationary state from some start";
+}
+
+TEST(GranularBox, VolumeFractionStaysInThePapersRange) {
+    for (double rg : {0.0, 1.0 / 3.0, 0.6}) {
+        BoxProblem p = paperProblem(0.0, 31);
+        p.epsilonOverride = epsilonLength(0.95, rg);  // ν depends on the shape only via ε
+        const BoxSolution s = solveBox(p);
+        const auto [lo, hi] = std::minmax_element(s.nu.begin(), s.nu.end());
+        EXPECT_GE(*lo, 0.28) << rg;
+        EXPECT_LE(*hi, 0.58) << rg;
+    }
+}
+
+TEST(GranularBox, NonConvergenceReportsTheResidualHistory) {
+    BoxProblem p = paperProblem(0.6, 21);
+    p.maxIterations = 2;
+    try {
+        solveBox(p);
+        FAIL() << "expected ConvergenceError";
+    } catch (const ConvergenceError& e) {
+        EXPECT_EQ(e.history().size(), 3u);
+        EXPECT_NE(std::string(e.what()).find("residual history"), std::string::npos);
+    }
+}
+
+TEST(GranularBox, BadInputIsAnInputError) {
+    auto expectMessage = [](BoxProblem p, const char* fragment) {
+        try {
+            solveBox(p);
+            ADD_FAILURE() << "no InputError for " << fragment;
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+        }
+    };
+    BoxProblem p = paperProblem(0.6, 21);
+    p.nx = 4;
+    expectMessage(p, "grid too small");
+    p = paperProblem(0.6, 21);
+    p.varphi = 0.5;
+    expectMessage(p, "varphi");
+    p = paperProblem(0.6, 21);
+    p.nuBar = 0.7;
+    expectMessage(p, "nu_bar");
+    p = paperProblem(1.0, 21);
+    expectMessage(p, "r_g");
+    p = paperProblem(0.6, 21);
+    p.grain.wallRestitution = 0.0;
+    expectMessage(p, "e_w");
+}
+
+}  // namespace
+}  // namespace rime::granular
