@@ -2,9 +2,11 @@
 
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
 #include <Eigen/SparseLU>
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <sstream>
@@ -44,19 +46,35 @@ double volumeFraction(double nuBar, double pOverT) {
 
 // ---- globalised Newton ---------------------------------------------------
 
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A steady problem r(x) = 0 in gradient form: r = -dE/dx for a discrete
+// functional E, rows weighted by their control volumes, so that the Jacobian
+// is symmetric; with the symmetric positive definite mass matrix M of the
+// relaxation M dx/dτ = r, each implicit-Euler step solves the symmetric
+// system (M/dτ - dr/dx) dx = r, which is positive definite whenever dτ is
+// small or x is near a stable state.
 struct NonlinearSystem {
     int size = 0;
-    // Residual R(x) and, if jac != nullptr, its Jacobian dR/dx.
+    // Residual r(x) and, if jac != nullptr, its Jacobian dr/dx. Entries that
+    // are exactly zero may be left out: the pattern may change, and is
+    // re-analysed when it does.
     std::function<void(const Vec& x, Vec& r, SpMat* jac)> evaluate;
-    // Rows that evolve in pseudo-time (1) or are algebraic constraints (0).
-    Vec mass;
+    SpMat mass;
+    // r_k / volume_k is the residual per unit area, judged in the max norm.
+    Vec volume;
     // Whether x lies in the admissible set (e.g. T^{1/2} > 0).
     std::function<bool(const Vec& x)> admissible = [](const Vec&) { return true; };
 };
 
 struct NewtonResult {
     int iterations = 0;
+    int factorizations = 0;
+    int unstableModes = -1;  // if asked for: negative eigenvalues of -dr/dx at the end
     std::vector<double> history;
+    double assemblySeconds = 0.0, linearSeconds = 0.0;
 };
 
 std::string formatHistory(const std::vector<double>& h) {
@@ -67,55 +85,164 @@ std::string formatHistory(const std::vector<double>& h) {
     return os.str();
 }
 
-// Pseudo-transient continuation (implicit Euler in pseudo-time of dx/dt = R,
-// the relaxation the steady equations come from) with switched evolution
-// relaxation: the pseudo-time step grows as the residual falls, so the
-// iteration turns into Newton near the solution, while early steps follow
-// the relaxation from a poor start. A backtracking line search keeps every
-// accepted step admissible and residual-decreasing; a step that cannot be
-// made so shrinks the pseudo-time step instead.
+bool samePattern(const SpMat& a, const SpMat& b) {
+    if (a.rows() != b.rows() || a.cols() != b.cols() || a.nonZeros() != b.nonZeros()) return false;
+    return std::equal(a.outerIndexPtr(), a.outerIndexPtr() + a.outerSize() + 1,
+                      b.outerIndexPtr()) &&
+           std::equal(a.innerIndexPtr(), a.innerIndexPtr() + a.nonZeros(), b.innerIndexPtr());
+}
+
+// The linear solves of the continuation: sparse LDL^T with an AMD ordering
+// (the systems are symmetric, and AMD separates components that decouple),
+// whose symbolic analysis is redone only when the pattern changes. Should
+// LDL^T meet an indefinite system it cannot handle without pivoting (a zero
+// pivot, or an inaccurate solution), the step falls back to pivoting LU.
+//
+// The factorisation is most of the cost, and between consecutive steps the
+// matrix changes little (Q moves by a bounded amount, dτ by a bounded
+// factor). So a step first tries the last factorisation as a preconditioner
+// of BiCGSTAB on the current matrix, solved to the same accuracy as the
+// direct solve; only if that does not converge in a few iterations is the
+// matrix factorised afresh. Each step still solves its own implicit-Euler
+// (or Newton) system exactly, up to round-off: the iteration is unchanged.
+class LinearSolver {
+public:
+    // a: lower triangle of the symmetric matrix; dtau: the step it was built with.
+    bool solve(const SpMat& a, const Vec& b, Vec& x, double dtau, int& factorizations) {
+        const double rtol = 1e-10;
+        // The last factorisation is a good preconditioner while the mass
+        // term M/dτ has changed little, or is negligible on both.
+        const bool close = (dtau < 3.0 * mDtau && dtau > mDtau / 3.0) ||
+                           (dtau > 1e3 && mDtau > 1e3);
+        if (mFactored && close && samePattern(a, mPattern) &&
+            preconditionedBicgstab(a, b, x, rtol, 8))
+            return true;
+        if (!mAnalysed || !samePattern(a, mPattern)) {
+            mLdlt.analyzePattern(a);
+            mPattern = a;
+            mAnalysed = true;
+        }
+        ++factorizations;
+        mLdlt.factorize(a);
+        mFactored = mLdlt.info() == Eigen::Success;
+        mDtau = dtau;
+        if (mFactored) {
+            x = mLdlt.solve(b);
+            if (x.allFinite() && residualNorm(a, b, x) <= 1e-8 * b.norm()) return true;
+            // Refine once: a nearly singular pivot leaves a poor first solve.
+            if (x.allFinite() && preconditionedBicgstab(a, b, x, rtol, 12)) return true;
+        }
+        mFactored = false;
+        Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> lu;
+        const SpMat full = a.selfadjointView<Eigen::Lower>();
+        lu.compute(full);
+        if (lu.info() != Eigen::Success) return false;
+        x = lu.solve(b);
+        return x.allFinite();
+    }
+
+private:
+    static double residualNorm(const SpMat& a, const Vec& b, const Vec& x) {
+        return (b - a.selfadjointView<Eigen::Lower>() * x).norm();
+    }
+
+    // Right-preconditioned BiCGSTAB (van der Vorst), from x = M^{-1} b.
+    bool preconditionedBicgstab(const SpMat& a, const Vec& b, Vec& x, double rtol,
+                                int maxIterations) {
+        const double bNorm = b.norm();
+        if (bNorm == 0.0) {
+            x = Vec::Zero(b.size());
+            return true;
+        }
+        auto mul = [&](const Vec& v) { return Vec(a.selfadjointView<Eigen::Lower>() * v); };
+        x = mLdlt.solve(b);
+        Vec r = b - mul(x);
+        const Vec rHat = r;
+        Vec p = Vec::Zero(b.size()), v = Vec::Zero(b.size());
+        double rho = 1.0, alpha = 1.0, omega = 1.0;
+        for (int it = 0; it < maxIterations; ++it) {
+            if (r.norm() <= rtol * bNorm) return x.allFinite();
+            const double rhoNew = rHat.dot(r);
+            if (rhoNew == 0.0 || omega == 0.0) return false;
+            p = r + (rhoNew / rho) * (alpha / omega) * (p - omega * v);
+            const Vec pHat = mLdlt.solve(p);
+            v = mul(pHat);
+            alpha = rhoNew / rHat.dot(v);
+            const Vec sv = r - alpha * v;
+            if (sv.norm() <= rtol * bNorm) {
+                x += alpha * pHat;
+                return x.allFinite();
+            }
+            const Vec sHat = mLdlt.solve(sv);
+            const Vec t = mul(sHat);
+            const double tt = t.squaredNorm();
+            if (tt == 0.0) return false;
+            omega = t.dot(sv) / tt;
+            x += alpha * pHat + omega * sHat;
+            r = sv - omega * t;
+            rho = rhoNew;
+        }
+        return r.norm() <= rtol * bNorm && x.allFinite();
+    }
+
+    Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>> mLdlt;
+    SpMat mPattern;
+    bool mAnalysed = false, mFactored = false;
+    double mDtau = 0.0;
+};
+
+// Pseudo-transient continuation: implicit-Euler steps of the relaxation
+// M dx/dτ = r(x), the dynamics the steady equations come from. The step dτ
+// is set so that x changes by about maxChange (max norm) per step: early on
+// that follows the relaxation from the start, step by step, whatever the
+// grid; once x settles the change falls, dτ grows (at most 10x per step) and
+// the iteration becomes Newton's method with quadratic convergence. A step
+// that changes x by more than twice maxChange is redone with a smaller dτ.
+// Steps are also cut back to stay admissible (u > 0) and finite. The
+// residual is not required to fall: along the relaxation near the
+// isotropic-nematic instability it rises while the free energy falls.
 NewtonResult solveNonlinear(const NonlinearSystem& sys, Vec& x, int maxIterations, double rtol,
-                            double dtau0, const char* what) {
-    Vec r(sys.size), rTry(sys.size);
-    SpMat jac;
-    sys.evaluate(x, r, &jac);
+                            double dtau0, double maxChange, const char* what,
+                            bool countUnstable = false) {
     NewtonResult out;
-    // Convergence is judged in the max norm (every node), the line search in
-    // the 2-norm, for which the Newton direction is a descent direction.
-    const double r0 = r.lpNorm<Eigen::Infinity>();
-    out.history.push_back(r0);
-    const double target = rtol * std::max(1.0, r0);
+    Vec r(sys.size), rTry(sys.size), dx;
+    SpMat jac;
+    auto norm = [&](const Vec& v) { return (v.array() / sys.volume.array()).abs().maxCoeff(); };
+    auto t0 = std::chrono::steady_clock::now();
+    sys.evaluate(x, r, &jac);
+    out.assemblySeconds += secondsSince(t0);
+    double rNorm = norm(r);
+    out.history.push_back(rNorm);
+    const double target = rtol * std::max(1.0, rNorm);
     double dtau = dtau0;
-    Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> lu;
-    double rNorm = r0, r2 = r.norm();
+    LinearSolver linear;
+    int attempts = 0;
     while (rNorm > target) {
-        if (out.iterations >= maxIterations || dtau < 1e-11) {
+        if (out.iterations >= maxIterations || attempts >= 4 * maxIterations || dtau < 1e-11) {
             std::ostringstream os;
             os << "granular: " << what << " did not converge in " << out.iterations
                << " iterations (residual " << rNorm << ", target " << target
                << "); residual history: " << formatHistory(out.history);
             throw ConvergenceError(os.str(), out.history);
         }
-        ++out.iterations;
-        SpMat a = -jac;
-        for (int k = 0; k < sys.size; ++k)
-            if (sys.mass[k] != 0.0) a.coeffRef(k, k) += sys.mass[k] / dtau;
-        a.makeCompressed();
-        // Re-analysed every time: cheap next to the factorisation, and safe
-        // should a caller's pattern change.
-        lu.analyzePattern(a);
-        lu.factorize(a);
-        if (lu.info() != Eigen::Success) {
+        ++attempts;
+        t0 = std::chrono::steady_clock::now();
+        const SpMat a = SpMat((1.0 / dtau) * sys.mass - jac).triangularView<Eigen::Lower>();
+        out.assemblySeconds += secondsSince(t0);
+        t0 = std::chrono::steady_clock::now();
+        const bool solved = linear.solve(a, r, dx, dtau, out.factorizations);
+        out.linearSeconds += secondsSince(t0);
+        if (!solved) {
             dtau *= 0.25;
-            out.history.push_back(rNorm);
             continue;
         }
-        const Vec dx = lu.solve(r);
-        // Backtrack only to stay admissible and finite. The residual is not
-        // required to fall: an implicit-Euler step of the relaxation is stable
-        // at any size, but near the isotropic-nematic instability, and with
-        // the non-normal boundary rows, the residual may rise for a while as
-        // the free energy falls; a monotone line search stalls there.
+        const double change = dx.lpNorm<Eigen::Infinity>();
+        if (change > 2.0 * maxChange) {
+            // Too large a jump to be the relaxation's: redo it shorter.
+            dtau *= std::max(0.1, maxChange / change);
+            continue;
+        }
+        t0 = std::chrono::steady_clock::now();
         double step = 1.0;
         bool accepted = false;
         for (; step > 1e-3; step *= 0.5) {
@@ -127,30 +254,41 @@ NewtonResult solveNonlinear(const NonlinearSystem& sys, Vec& x, int maxIteration
             accepted = true;
             break;
         }
+        out.assemblySeconds += secondsSince(t0);
         if (!accepted) {
             dtau *= 0.1;
-            out.history.push_back(rNorm);
             continue;
         }
-        const double n2 = rTry.norm();
-        // Switched evolution relaxation: the step grows as the residual
-        // falls (later at least 4x per full step, so that a linear or nearly
-        // linear problem reaches Newton's regime in a few steps) and shrinks
-        // in proportion when it rises.
-        const double ratio = r2 / n2;
-        if (ratio > 1.0 && step == 1.0) {
-            // Grow gently while the pseudo-time step is O(1) (the relaxation
-            // from the isotropic start picks the alignment branch there),
-            // fast afterwards.
-            const double minGrowth = dtau < 10.0 ? 1.5 : 4.0;
-            dtau = std::min(dtau * std::max(minGrowth, ratio), 1e15);
-        } else if (ratio < 1.0) {
-            dtau = std::max(dtau * std::max(0.1, ratio), 1e-12);
+        ++out.iterations;
+        if (step == 1.0) {
+            // Grow at most 2x while x still moves by a fair fraction of the
+            // limit (the change is not linear in dτ near the instability;
+            // faster growth overshoots and costs a redone step); 10x once the
+            // changes are Newton corrections far below it.
+            const double room = maxChange / std::max(change, 1e-300);
+            dtau *= std::clamp(0.7 * room, 0.2, room > 20.0 ? 10.0 : 2.0);
+            dtau = std::min(dtau, 1e15);
+        } else {
+            dtau *= 0.5 * step;
         }
-        r2 = n2;
-        rNorm = rTry.lpNorm<Eigen::Infinity>();
+        t0 = std::chrono::steady_clock::now();
         sys.evaluate(x, r, &jac);
+        out.assemblySeconds += secondsSince(t0);
+        rNorm = norm(r);
         out.history.push_back(rNorm);
+    }
+    if (countUnstable) {
+        // Stability of the state reached: the relaxation M dx/dτ = r is
+        // linearly stable iff -dr/dx (symmetric) is positive definite, and by
+        // Sylvester's law of inertia its negative eigenvalues are as many as
+        // the negative pivots of an LDL^T factorisation.
+        t0 = std::chrono::steady_clock::now();
+        const SpMat a = SpMat(-jac).triangularView<Eigen::Lower>();
+        Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt(a);
+        ++out.factorizations;
+        out.unstableModes =
+            ldlt.info() == Eigen::Success ? int((ldlt.vectorD().array() < 0.0).count()) : -1;
+        out.linearSeconds += secondsSince(t0);
     }
     return out;
 }
@@ -242,6 +380,7 @@ BoxSolution solveBox(const BoxProblem& pr) {
         fail("anisotropic diffusivity (varphi != 0) is not supported yet; the paper uses 0");
     if (pr.pressure && !(*pr.pressure > 0.0)) fail("pressure must be positive");
     if (!(pr.initialPseudoTimeStep > 0.0)) fail("initial pseudo-time step must be positive");
+    if (!(pr.maxChangePerStep > 0.0)) fail("maximum change per pseudo-time step must be positive");
 
     const Grid g{pr.nx, pr.ny, pr.lx / (pr.nx - 1), pr.ly / (pr.ny - 1)};
     const int n = g.n();
@@ -249,12 +388,22 @@ BoxSolution solveBox(const BoxProblem& pr) {
     const double invBeta = 1.0 / dc.beta;
     const double invZeta = 1.0 / dc.zeta;
 
+    const auto start = std::chrono::steady_clock::now();
     // ---- T^{1/2}: (2.14) with (2.18), finite volumes on half cells at walls.
     // Inward normal flux at a wall node: u/β - I/(ζ u), with I = (λω)² = 1
-    // on the vibrating walls (normal to y) and 0 on the static ones.
+    // on the vibrating walls (normal to y) and 0 on the static ones. Rows are
+    // multiplied by the control volume, which makes the Jacobian symmetric.
     NonlinearSystem sysT;
     sysT.size = n;
-    sysT.mass = Vec::Ones(n);
+    sysT.volume.resize(n);
+    for (int j = 0; j < g.ny; ++j)
+        for (int i = 0; i < g.nx; ++i) sysT.volume[g.id(i, j)] = g.wx(i) * g.wy(j);
+    sysT.mass.resize(n, n);
+    {
+        Triplets t;
+        for (int k = 0; k < n; ++k) t.emplace_back(k, k, sysT.volume[k]);
+        sysT.mass.setFromTriplets(t.begin(), t.end());
+    }
     sysT.admissible = [](const Vec& u) { return (u.array() > 0.0).all(); };
     sysT.evaluate = [&](const Vec& u, Vec& r, SpMat* jac) {
         Triplets t;
@@ -262,23 +411,25 @@ BoxSolution solveBox(const BoxProblem& pr) {
         for (int j = 0; j < g.ny; ++j) {
             for (int i = 0; i < g.nx; ++i) {
                 const int k = g.id(i, j);
-                const double wx = g.wx(i), wy = g.wy(j);
-                double res = -u[k] * invEps2, diag = -invEps2;
-                auto face = [&](int kn, double h, double w) {
-                    res += (u[kn] - u[k]) / (h * w);
-                    diag -= 1.0 / (h * w);
-                    if (jac) t.emplace_back(k, kn, 1.0 / (h * w));
+                const double wx = g.wx(i), wy = g.wy(j), vol = wx * wy;
+                double res = -u[k] * invEps2 * vol, diag = -invEps2 * vol;
+                // A face of length `across` at distance h: flux across/h (u_n - u).
+                auto face = [&](int kn, double h, double across) {
+                    const double c = across / h;
+                    res += c * (u[kn] - u[k]);
+                    diag -= c;
+                    if (jac && kn < k) t.emplace_back(k, kn, c);
                 };
-                if (i > 0) face(g.id(i - 1, j), g.hx, wx);
-                if (i < g.nx - 1) face(g.id(i + 1, j), g.hx, wx);
-                if (j > 0) face(g.id(i, j - 1), g.hy, wy);
-                if (j < g.ny - 1) face(g.id(i, j + 1), g.hy, wy);
-                auto wall = [&](double input, double w) {
-                    res -= (u[k] * invBeta - input * invZeta / u[k]) / w;
-                    diag -= (invBeta + input * invZeta / (u[k] * u[k])) / w;
+                if (i > 0) face(g.id(i - 1, j), g.hx, wy);
+                if (i < g.nx - 1) face(g.id(i + 1, j), g.hx, wy);
+                if (j > 0) face(g.id(i, j - 1), g.hy, wx);
+                if (j < g.ny - 1) face(g.id(i, j + 1), g.hy, wx);
+                auto wall = [&](double input, double across) {
+                    res -= (u[k] * invBeta - input * invZeta / u[k]) * across;
+                    diag -= (invBeta + input * invZeta / (u[k] * u[k])) * across;
                 };
-                if (i == 0 || i == g.nx - 1) wall(0.0, wx);
-                if (j == 0 || j == g.ny - 1) wall(1.0, wy);
+                if (i == 0 || i == g.nx - 1) wall(0.0, wy);
+                if (j == 0 || j == g.ny - 1) wall(1.0, wx);
                 r[k] = res;
                 if (jac) t.emplace_back(k, k, diag);
             }
@@ -289,10 +440,12 @@ BoxSolution solveBox(const BoxProblem& pr) {
         }
     };
     // Start: the 1-D balance at a vibrating wall with no gradient, T = β/ζ,
-    // is far too hot inside; a uniform T = (λω)²/4 is a neutral guess.
+    // is far too hot inside; a uniform T = (λω)²/4 is a neutral guess. T has
+    // one solution, so its continuation need not be faithful: a change of
+    // T^{1/2} by 1 per step only guards Newton's first steps.
     Vec u = Vec::Constant(n, 0.5);
     const NewtonResult resT = solveNonlinear(sysT, u, pr.maxIterations, pr.tolerance,
-                                             pr.initialPseudoTimeStep, "temperature (2.14)");
+                                             pr.initialPseudoTimeStep, 1.0, "temperature (2.14)");
 
     BoxSolution s;
     s.nx = g.nx;
@@ -302,6 +455,9 @@ BoxSolution solveBox(const BoxProblem& pr) {
     s.constants = dc;
     s.iterationsT = resT.iterations;
     s.residualHistoryT = resT.history;
+    s.assemblySeconds = resT.assemblySeconds;
+    s.linearSolveSeconds = resT.linearSeconds;
+    s.factorizations = resT.factorizations;
     s.T.resize(n);
     for (int k = 0; k < n; ++k) s.T[k] = u[k] * u[k];
 
@@ -323,129 +479,38 @@ BoxSolution solveBox(const BoxProblem& pr) {
 
     // ---- Q: (2.13) with (2.23) on the vibrating walls; zero jump (strong
     // anchoring) on the static walls, see docs/granular.md.
+    //
+    // Gradient form. With Q_zz = -Q_xx - Q_yy, the derivative of the free
+    // energy with respect to q = (Q_xx, Q_yy, Q_xy, Q_xz, Q_yz) is P applied
+    // to the tensor residual's (xx, yy, xy, xz, yz) components, P = [2 1; 1 2]
+    // on (xx, yy) and 2 on the rest (the xx row is R_xx - R_zz). Rows are P
+    // times the residual times the control volume, and the components a
+    // static wall fixes are not unknowns; the Jacobian is then symmetric.
     const bool oblate = pr.grain.shapeFactor < 0.0;
     const bool sphere = pr.grain.shapeFactor == 0.0;
     const double d2 = pr.delta * pr.delta;
     const Eigen::Vector3d ex(1, 0, 0), ey(0, 1, 0);
-    const int nq = kQ * n;
+    static constexpr double kP[kQ][kQ] = {{2, 1, 0, 0, 0}, {1, 2, 0, 0, 0}, {0, 0, 2, 0, 0},
+                                          {0, 0, 0, 2, 0}, {0, 0, 0, 0, 2}};
     // Which components are fixed at a static-wall node: all five for oblate
     // grains; Qxx, Qxy, Qxz for prolate ones (the jump (2.25) with n = x
-    // does not involve Qyy - Qzz and Qyz).
-    auto fixedComponent = [&](int c) { return oblate || c == 0 || c == 2 || c == 3; };
-    NonlinearSystem sysQ;
-    sysQ.size = nq;
-    sysQ.mass = Vec::Ones(nq);
-    for (int j = 0; j < g.ny; ++j)
-        for (int i : {0, g.nx - 1})
-            for (int c = 0; c < kQ; ++c)
-                if (fixedComponent(c)) sysQ.mass[kQ * g.id(i, j) + c] = 0.0;
-    if (pr.diagonalOnly)
-        for (int k = 0; k < n; ++k)
-            for (int c = 2; c < kQ; ++c) sysQ.mass[kQ * k + c] = 0.0;
-    sysQ.evaluate = [&](const Vec& x, Vec& r, SpMat* jac) {
-        Triplets t;
-        if (jac) t.reserve(45 * n);
-        for (int j = 0; j < g.ny; ++j) {
-            for (int i = 0; i < g.nx; ++i) {
-                const int k = g.id(i, j);
-                const double* qk = x.data() + kQ * k;
-                const Mat3 q = toMatrix(qk);
-                const double tk = s.T[k];
-                const double wx = g.wx(i), wy = g.wy(j);
-                // Residual matrix R = δ² div(T grad Q) - T bulk(Q), and the
-                // 5x5 local block of its derivative (columns = basis).
-                Mat3 res = -tk * bulk(q, dc.nuStar - s.nu[k], pr.bOverAlpha, pr.cOverAlpha);
-                std::array<Mat3, kQ> dres;
-                for (int c = 0; c < kQ; ++c)
-                    dres[c] = -tk * bulkDerivative(q, basis()[c], dc.nuStar - s.nu[k],
-                                                   pr.bOverAlpha, pr.cOverAlpha);
-                struct Coupling {
-                    int kn;
-                    double coef;
-                };
-                std::array<Coupling, 4> nbs;
-                int nnb = 0;
-                auto face = [&](int kn, double h, double w) {
-                    const double coef = d2 * 0.5 * (tk + s.T[kn]) / (h * w);
-                    res += coef * (toMatrix(x.data() + kQ * kn) - q);
-                    for (int c = 0; c < kQ; ++c) dres[c] -= coef * basis()[c];
-                    nbs[nnb++] = {kn, coef};
-                };
-                if (i > 0) face(g.id(i - 1, j), g.hx, wx);
-                if (i < g.nx - 1) face(g.id(i + 1, j), g.hx, wx);
-                if (j > 0) face(g.id(i, j - 1), g.hy, wy);
-                if (j < g.ny - 1) face(g.id(i, j + 1), g.hy, wy);
-                // (2.23) on the vibrating walls: inward flux T_w² [[Q]]/γ.
-                if (j == 0 || j == g.ny - 1) {
-                    const Eigen::Vector3d nrm = j == 0 ? ey : Eigen::Vector3d(-ey);
-                    const double coef = d2 * tk * tk / (pr.gamma * wy);
-                    const Mat3 j0 = jump(Mat3::Zero(), nrm, oblate);
-                    res -= coef * jump(q, nrm, oblate);
-                    for (int c = 0; c < kQ; ++c)
-                        dres[c] -= coef * (jump(basis()[c], nrm, oblate) - j0);
-                }
-                const bool staticWall = i == 0 || i == g.nx - 1;
-                std::array<double, kQ> rc = components(res);
-                std::array<std::array<double, kQ>, kQ> dc5;  // dc5[c][row]
-                for (int c = 0; c < kQ; ++c) dc5[c] = components(dres[c]);
-                bool rowIsLocalDirichlet[kQ] = {false, false, false, false, false};
-                if (staticWall && !sphere) {
-                    const Eigen::Vector3d nrm = i == 0 ? ex : Eigen::Vector3d(-ex);
-                    const std::array<double, kQ> jq = components(jump(q, nrm, oblate));
-                    if (!oblate) {
-                        // The free combination Qyy - Qzz: row R_yy - R_zz =
-                        // 2 R_yy + R_xx, with no wall flux (natural condition).
-                        rc[1] = 2.0 * rc[1] + rc[0];
-                        for (int c = 0; c < kQ; ++c) dc5[c][1] = 2.0 * dc5[c][1] + dc5[c][0];
-                    }
-                    for (int row = 0; row < kQ; ++row) {
-                        if (!fixedComponent(row)) continue;
-                        rowIsLocalDirichlet[row] = true;
-                        rc[row] = jq[row];
-                        const Mat3 j0 = jump(Mat3::Zero(), nrm, oblate);
-                        for (int c = 0; c < kQ; ++c)
-                            dc5[c][row] = components(jump(basis()[c], nrm, oblate) - j0)[row];
-                    }
-                }
-                if (pr.diagonalOnly) {
-                    for (int row = 2; row < kQ; ++row) {
-                        rowIsLocalDirichlet[row] = true;
-                        rc[row] = qk[row];
-                        for (int c = 0; c < kQ; ++c) dc5[c][row] = c == row ? 1.0 : 0.0;
-                    }
-                }
-                for (int row = 0; row < kQ; ++row) r[kQ * k + row] = rc[row];
-                if (!jac) continue;
-                for (int row = 0; row < kQ; ++row) {
-                    // All 25 local entries, zero or not: the sparsity pattern must
-                    // not change between iterations.
-                    for (int c = 0; c < kQ; ++c)
-                        t.emplace_back(kQ * k + row, kQ * k + c, dc5[c][row]);
-                    if (rowIsLocalDirichlet[row]) continue;
-                    // Neighbour couplings: R_row gains coef * (q_nb)_row, or for
-                    // the prolate static-wall combination row 2 q_yy + q_xx.
-                    const bool combo = staticWall && !sphere && !oblate && row == 1;
-                    for (int m = 0; m < nnb; ++m) {
-                        const int kn = nbs[m].kn;
-                        const double coef = nbs[m].coef;
-                        for (int c = 0; c < kQ; ++c) {
-                            double v = components(basis()[c])[row];
-                            if (combo) {
-                                const auto bc = components(basis()[c]);
-                                v = 2.0 * bc[1] + bc[0];
-                            }
-                            if (v != 0.0) t.emplace_back(kQ * k + row, kQ * kn + c, coef * v);
-                        }
-                    }
-                }
-            }
-        }
-        if (jac) {
-            jac->resize(nq, nq);
-            jac->setFromTriplets(t.begin(), t.end());
-        }
+    // does not involve Qyy - Qzz and Qyz). The diagonal-only option fixes
+    // the off-diagonals at 0 everywhere.
+    auto fixedComponent = [&](int i, int c) {
+        if (pr.diagonalOnly && c >= 2) return true;
+        if (i != 0 && i != g.nx - 1) return false;
+        return oblate || c == 0 || c == 2 || c == 3;
     };
-    Vec qv = Vec::Zero(nq);
+    // slot[kQ k + c]: the unknown holding component c at node k, or -1.
+    std::vector<int> slot(kQ * n, -1);
+    int nq = 0;
+    for (int j = 0; j < g.ny; ++j)
+        for (int i = 0; i < g.nx; ++i)
+            for (int c = 0; c < kQ; ++c)
+                if (!fixedComponent(i, c)) slot[kQ * g.id(i, j) + c] = nq++;
+    // The full Q, fixed components at their anchored values (a zero jump on
+    // a static wall), the rest from the start below.
+    Vec qFull = Vec::Zero(kQ * n);
     if (pr.initialAlignment != InitialAlignment::Isotropic) {
         const int axis = pr.initialAlignment == InitialAlignment::X   ? 0
                          : pr.initialAlignment == InitialAlignment::Y ? 1
@@ -455,14 +520,150 @@ BoxSolution solveBox(const BoxProblem& pr) {
         const Mat3 seed = pr.seedOrder * (d * d.transpose() - Mat3::Identity() / 3.0);
         const std::array<double, kQ> c = components(seed);
         for (int k = 0; k < n; ++k)
-            for (int m = 0; m < kQ; ++m) qv[kQ * k + m] = c[m];
+            for (int m = 0; m < kQ; ++m) qFull[kQ * k + m] = c[m];
     }
+    if (pr.diagonalOnly)
+        for (int k = 0; k < n; ++k)
+            for (int c = 2; c < kQ; ++c) qFull[kQ * k + c] = 0.0;
     if (!sphere) {
-        const NewtonResult resQ = solveNonlinear(sysQ, qv, pr.maxIterations, pr.tolerance,
-                                                 pr.initialPseudoTimeStep, "orientation (2.13)");
+        const Mat3 anchored =
+            oblate ? Mat3(ex * ex.transpose() - Mat3::Identity() / 3.0) : Mat3::Zero();
+        for (int j = 0; j < g.ny; ++j)
+            for (int i : {0, g.nx - 1}) {
+                const int k = g.id(i, j);
+                if (!oblate) qFull[kQ * k] = -1.0 / 3.0;  // Q_xx, the others 0
+                for (int c = 0; c < kQ; ++c)
+                    if (fixedComponent(i, c) && (oblate || c != 0))
+                        qFull[kQ * k + c] = components(anchored)[c];
+            }
+    }
+    auto scatter = [&](const Vec& x) {
+        for (int k = 0; k < kQ * n; ++k)
+            if (slot[k] >= 0) qFull[k] = x[slot[k]];
+    };
+    NonlinearSystem sysQ;
+    sysQ.size = nq;
+    sysQ.volume.resize(nq);
+    sysQ.mass.resize(nq, nq);
+    {
+        // The relaxation (2.2) with zero mean flow: dQ/dt = Γ H with
+        // Γ ∝ 1/(ν T^{1/2}) and H ∝ ν T (...), i.e. T^{1/2} dQ/dt = R in the
+        // units of (2.13): mobility T^{-1/2}, in gradient form P T^{1/2} vol.
+        Triplets t;
+        for (int j = 0; j < g.ny; ++j)
+            for (int i = 0; i < g.nx; ++i) {
+                const int k = g.id(i, j);
+                const double vol = g.wx(i) * g.wy(j), m = std::sqrt(s.T[k]) * vol;
+                for (int row = 0; row < kQ; ++row) {
+                    const int sr = slot[kQ * k + row];
+                    if (sr < 0) continue;
+                    sysQ.volume[sr] = vol;
+                    for (int c = 0; c < kQ; ++c) {
+                        const int sc = slot[kQ * k + c];
+                        if (sc >= 0 && sc <= sr && kP[row][c] != 0.0)
+                            t.emplace_back(sr, sc, m * kP[row][c]);
+                    }
+                }
+            }
+        sysQ.mass.setFromTriplets(t.begin(), t.end());
+    }
+    sysQ.evaluate = [&](const Vec& x, Vec& r, SpMat* jac) {
+        scatter(x);
+        Triplets t;
+        if (jac) t.reserve(20 * nq);
+        for (int j = 0; j < g.ny; ++j) {
+            for (int i = 0; i < g.nx; ++i) {
+                const int k = g.id(i, j);
+                const Mat3 q = toMatrix(qFull.data() + kQ * k);
+                const double tk = s.T[k];
+                const double wx = g.wx(i), wy = g.wy(j), vol = wx * wy;
+                // Residual matrix R = δ² div(T grad Q) - T bulk(Q) times the
+                // control volume, and its derivative (columns = basis).
+                Mat3 res =
+                    -tk * vol * bulk(q, dc.nuStar - s.nu[k], pr.bOverAlpha, pr.cOverAlpha);
+                std::array<Mat3, kQ> dres;
+                for (int c = 0; c < kQ; ++c)
+                    dres[c] = -tk * vol *
+                              bulkDerivative(q, basis()[c], dc.nuStar - s.nu[k], pr.bOverAlpha,
+                                             pr.cOverAlpha);
+                struct Coupling {
+                    int kn;
+                    double coef;
+                };
+                std::array<Coupling, 4> nbs;
+                int nnb = 0;
+                auto face = [&](int kn, double h, double across) {
+                    const double coef = d2 * 0.5 * (tk + s.T[kn]) * across / h;
+                    res += coef * (toMatrix(qFull.data() + kQ * kn) - q);
+                    for (int c = 0; c < kQ; ++c) dres[c] -= coef * basis()[c];
+                    nbs[nnb++] = {kn, coef};
+                };
+                if (i > 0) face(g.id(i - 1, j), g.hx, wy);
+                if (i < g.nx - 1) face(g.id(i + 1, j), g.hx, wy);
+                if (j > 0) face(g.id(i, j - 1), g.hy, wx);
+                if (j < g.ny - 1) face(g.id(i, j + 1), g.hy, wx);
+                // (2.23) on the vibrating walls: inward flux T_w² [[Q]]/γ, the
+                // gradient of the surface energy T_w²/(2γ) |[[Q]]|² ((2.24) and
+                // (2.25) are affine orthogonal projections of Q).
+                if (j == 0 || j == g.ny - 1) {
+                    const Eigen::Vector3d nrm = j == 0 ? ey : Eigen::Vector3d(-ey);
+                    const double coef = d2 * tk * tk / pr.gamma * wx;
+                    const Mat3 j0 = jump(Mat3::Zero(), nrm, oblate);
+                    res -= coef * jump(q, nrm, oblate);
+                    for (int c = 0; c < kQ; ++c)
+                        dres[c] -= coef * (jump(basis()[c], nrm, oblate) - j0);
+                }
+                const std::array<double, kQ> rc = components(res);
+                std::array<std::array<double, kQ>, kQ> dc5;  // dc5[c][component]
+                for (int c = 0; c < kQ; ++c) dc5[c] = components(dres[c]);
+                for (int row = 0; row < kQ; ++row) {
+                    const int sr = slot[kQ * k + row];
+                    if (sr < 0) continue;
+                    double v = 0.0;
+                    for (int m = 0; m < kQ; ++m) v += kP[row][m] * rc[m];
+                    r[sr] = v;
+                    if (!jac) continue;
+                    // Exact zeros are left out: with a diagonal Q the five
+                    // components decouple into (xx, yy), xy, xz and yz.
+                    for (int c = 0; c < kQ; ++c) {
+                        const int sc = slot[kQ * k + c];
+                        if (sc < 0 || sc > sr) continue;
+                        double d = 0.0;
+                        for (int m = 0; m < kQ; ++m) d += kP[row][m] * dc5[c][m];
+                        if (d != 0.0) t.emplace_back(sr, sc, d);
+                    }
+                    // d(res)/d(q_nb, c) = coef E_c, whose P-row is P[row][c].
+                    for (int m = 0; m < nnb; ++m)
+                        for (int c = 0; c < kQ; ++c) {
+                            const int sc = slot[kQ * nbs[m].kn + c];
+                            if (sc >= 0 && sc < sr && kP[row][c] != 0.0)
+                                t.emplace_back(sr, sc, nbs[m].coef * kP[row][c]);
+                        }
+                }
+            }
+        }
+        if (jac) {
+            jac->resize(nq, nq);
+            jac->setFromTriplets(t.begin(), t.end());
+        }
+    };
+    if (!sphere && nq > 0) {
+        Vec qv(nq);
+        for (int k = 0; k < kQ * n; ++k)
+            if (slot[k] >= 0) qv[slot[k]] = qFull[k];
+        const NewtonResult resQ =
+            solveNonlinear(sysQ, qv, pr.maxIterations, pr.tolerance, pr.initialPseudoTimeStep,
+                           pr.maxChangePerStep, "orientation (2.13)", true);
+        scatter(qv);
         s.iterationsQ = resQ.iterations;
         s.residualHistoryQ = resQ.history;
+        s.assemblySeconds += resQ.assemblySeconds;
+        s.linearSolveSeconds += resQ.linearSeconds;
+        s.factorizations += resQ.factorizations;
+        s.unstableModes = resQ.unstableModes;
     }
+    if (sphere) qFull.setZero();
+    const Vec& qv = qFull;
 
     // Free energy of the solution (see BoxSolution::freeEnergy).
     {
@@ -513,6 +714,7 @@ BoxSolution solveBox(const BoxProblem& pr) {
         Eigen::SelfAdjointEigenSolver<Mat3> es(toMatrix(q), Eigen::EigenvaluesOnly);
         s.S[k] = 1.5 * es.eigenvalues().maxCoeff();
     }
+    s.solveSeconds = secondsSince(start);
     return s;
 }
 

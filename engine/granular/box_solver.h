@@ -38,14 +38,19 @@ struct BoxProblem {
     int maxIterations = 200;      // per Newton solve
     double tolerance = 1e-10;     // on the max-norm residual, relative to its start
     // First pseudo-time step of the continuation (in units d_v/(λω) up to the
-    // rotational-diffusion factor). Small enough that the first iterations
-    // follow the relaxation (2.2) from the isotropic start rather than jump:
-    // for r_g = +3/5 this reaches the paper's z-aligned core, a step of 1
-    // reaches a y-aligned one (docs/granular.md).
+    // rotational-diffusion factor). Small, so that the first iterations
+    // follow the relaxation (2.2) from the start rather than jump; the step
+    // control below takes over from there.
     double initialPseudoTimeStep = 0.1;
-    // Solve only the diagonal of Q, holding Q_xy = Q_xz = Q_yz = 0, for
-    // scenes whose symmetry makes Q diagonal (the paper's box does). The
-    // off-diagonal unknowns stay in the system as identity rows for now.
+    // Largest max-norm change of Q (of T^{1/2} for the temperature) allowed
+    // in one pseudo-time step. The step size follows from it, so that the
+    // iteration tracks the relaxation (2.2) while Q moves and turns into
+    // Newton's method once it settles; the trajectory, and so the branch it
+    // reaches, then no longer depends on the grid (docs/granular.md).
+    double maxChangePerStep = 0.2;
+    // Solve only the diagonal of Q (two unknowns per node, Q_xx and Q_yy),
+    // holding Q_xy = Q_xz = Q_yz = 0, for scenes whose symmetry makes Q
+    // diagonal (the paper's box does).
     bool diagonalOnly = false;
     InitialAlignment initialAlignment = InitialAlignment::Isotropic;
     double seedOrder = 0.05;  // S0 of a non-isotropic start
@@ -70,6 +75,15 @@ struct BoxSolution {
     double freeEnergy = 0.0;
     int iterationsT = 0, iterationsQ = 0;
     std::vector<double> residualHistoryT, residualHistoryQ;
+    // Where the time went (wall clock, s): building residuals and Jacobians,
+    // and ordering, factorising and solving the linear systems.
+    double assemblySeconds = 0.0, linearSolveSeconds = 0.0, solveSeconds = 0.0;
+    int factorizations = 0;
+    // Linearly unstable directions of the orientation state reached (the
+    // negative eigenvalues of the Hessian of freeEnergy in the unknowns
+    // solved for): 0 for a stable state, > 0 for a saddle; -1 if not known
+    // (spheres, or no LDL^T factorisation of the Hessian).
+    int unstableModes = -1;
 
     double meanNu() const;  // trapezoidal area average
     int index(int i, int j) const { return j * nx + i; }

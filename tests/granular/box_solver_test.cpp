@@ -141,7 +141,7 @@ TEST(GranularBox, OblateHasNematicCoreAlignedWithX) {
 }
 
 TEST(GranularBox, DiagonalOnlySolveMatchesTheFullQ) {
-    for (double rg : {-0.6, 1.0 / 3.0}) {
+    for (double rg : {-0.6, 1.0 / 3.0, 0.6}) {
         BoxProblem p = paperProblem(rg, 21);
         const BoxSolution full = solveBox(p);
         p.diagonalOnly = true;
@@ -152,15 +152,21 @@ TEST(GranularBox, DiagonalOnlySolveMatchesTheFullQ) {
             EXPECT_NEAR(diag.Qyy[k], full.Qyy[k], 1e-9);
         }
         EXPECT_NEAR(diag.freeEnergy, full.freeEnergy, 1e-9 * std::abs(full.freeEnergy));
+        // Two unknowns per node instead of five, so a smaller system.
+        EXPECT_EQ(diag.unstableModes, 0);
+        EXPECT_EQ(full.unstableModes, 0);
     }
 }
 
 TEST(GranularBox, ProlateThreeFifthsHasZCoreAsLowestFreeEnergyState) {
     // Several stationary states coexist for r_g = +3/5. Of those reached from
     // the four starts, the one with the lowest free energy is the paper's:
-    // a nematic core along z, tangent to all four walls.
+    // a nematic core along z, tangent to all four walls. The axis seeds are
+    // fully formed nematics (S0 = 0.5), so that a seed along y stays in the
+    // basin of the y-aligned core, which a weak seed relaxes out of.
     const int n = 31, m = n / 2;
     BoxProblem p = paperProblem(0.6, n);
+    p.seedOrder = 0.5;
     p.initialAlignment = InitialAlignment::Z;
     const BoxSolution z = solveBox(p);
     const int c = z.index(m, m);
@@ -173,9 +179,43 @@ TEST(GranularBox, ProlateThreeFifthsHasZCoreAsLowestFreeEnergyState) {
         p.initialAlignment = a;
         const BoxSolution o = solveBox(p);
         EXPECT_GE(o.freeEnergy, z.freeEnergy - 1e-12);
-        if (o.freeEnergy > z.freeEnergy + 1e-3) another = true;
+        if (o.freeEnergy > z.freeEnergy + 1e-3) {
+            another = true;
+            EXPECT_GT(o.Qyy[c], std::max(o.Qxx[c], o.Qzz[c]));  // the y-aligned core
+            // A saddle once the off-diagonals may move: rotating the director
+            // out of y lowers the free energy, so (2.2) does not end there.
+            EXPECT_GT(o.unstableModes, 0);
+        }
     }
+    EXPECT_EQ(z.unstableModes, 0);  // the z core is stable in all five components
     EXPECT_TRUE(another) << "expected a second stationary state from some start";
+}
+
+TEST(GranularBox, ProlateThreeFifthsReachesTheZCoreFromIsotropicOnEveryGrid) {
+    // The default (isotropic start) follows the relaxation (2.2) closely
+    // enough that it ends on the same branch at every grid size: the
+    // paper's z-aligned core, a stable state (no negative Hessian modes),
+    // its free energy converging with the grid. (Large pseudo-time steps
+    // used to land on the y-aligned core at some sizes and not others.)
+    double previousEnergy = 0.0, previousJump = 0.0;
+    for (int n : {41, 81, 161}) {
+        BoxProblem p = paperProblem(0.6, n);
+        p.diagonalOnly = true;
+        const BoxSolution s = solveBox(p);
+        const int c = s.index(n / 2, n / 2);
+        EXPECT_GT(s.S[c], 0.7) << n;
+        EXPECT_GT(s.Qzz[c], s.Qxx[c] + 0.5) << n;
+        EXPECT_GT(s.Qzz[c], s.Qyy[c] + 0.5) << n;
+        EXPECT_EQ(s.unstableModes, 0) << n;
+        if (previousEnergy != 0.0) {
+            const double jump = std::abs(s.freeEnergy - previousEnergy);
+            if (previousJump != 0.0) {
+                EXPECT_LT(jump, 0.5 * previousJump) << n;
+            }
+            previousJump = jump;
+        }
+        previousEnergy = s.freeEnergy;
+    }
 }
 
 TEST(GranularBox, VolumeFractionStaysInThePapersRange) {

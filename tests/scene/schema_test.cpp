@@ -19,7 +19,8 @@ const KeySpec& key(const std::string& table, const std::string& name) {
 
 TEST(RimeSchema, DeclaresTheDefaultSceneSectionsInOrder) {
     EXPECT_EQ(rimeSchema().memberNames(),
-              (std::vector<std::string>{"version", "scene", "scatter", "neighbours", "output"}));
+              (std::vector<std::string>{"version", "scene", "scatter", "neighbours", "output",
+                                        "camera", "render", "granular"}));
     EXPECT_EQ(rimeSchema().findTable("scatter")->memberNames(),
               (std::vector<std::string>{"shape", "count", "size", "center", "jitter", "spin"}));
     EXPECT_EQ(key("scene", "frames").kind(), ValueKind::FrameRange);

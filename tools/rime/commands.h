@@ -16,5 +16,7 @@ Runner addCheckCommand(CLI::App& root);
 Runner addInfoCommand(CLI::App& root);
 Runner addBenchCommand(CLI::App& root);
 Runner addScatterCommand(CLI::App& root);
+Runner addGranularCommand(CLI::App& root);
+Runner addRenderCommand(CLI::App& root);
 
 }  // namespace rime::cli

@@ -41,6 +41,8 @@ int main(int argc, char** argv) {
     add(addInfoCommand);
     add(addBenchCommand);
     add(addScatterCommand);
+    add(addGranularCommand);
+    add(addRenderCommand);
 
     try {
         app.parse(argc, argv);

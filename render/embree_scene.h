@@ -1,0 +1,67 @@
+// Ray queries against Embree 3. This header and embree_scene.cpp are the only place that knows
+// about Embree: the rest of the renderer sees rime types (Vec3d rays, geometry ids).
+//
+// Geometry: triangle meshes (RTC_GEOMETRY_TYPE_TRIANGLE) and analytic spheres, as Embree's own
+// RTC_GEOMETRY_TYPE_SPHERE_POINT primitive. render.md §3.4 measured the built-in SIMD sphere
+// intersector about 2x faster than any user-geometry callback, and it reports both the entry
+// and the exit root, so rays that start inside a sphere (the furnace test) hit its far wall.
+// No instancing yet.
+//
+// Determinism: static scene, RTC_BUILD_QUALITY_MEDIUM (the default). Embree #20 found that
+// multi-threaded builds gave different primitive ids; fixed in Embree 2.5 except for HIGH
+// quality, so we avoid HIGH. The closest hit does not depend on the BVH anyway except for exact
+// ties. ROBUST traversal keeps rays from leaking through shared edges of closed meshes.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/vec.h"
+
+namespace rime::render {
+
+using core::Vec3d;
+
+constexpr uint32_t kInvalidGeometry = 0xFFFFFFFFu;
+
+struct RayHit {
+    double t = 0;            // distance along the (not necessarily unit) direction
+    uint32_t geometry = kInvalidGeometry;  // id returned by add*()
+    uint32_t primitive = 0;  // triangle index, or sphere index within its group
+    double u = 0, v = 0;     // triangle barycentrics (0 for spheres)
+    Vec3d ng;                // unnormalised geometric normal as Embree reports it
+};
+
+class EmbreeScene {
+public:
+    // `deviceConfig` is Embree's device configuration string (e.g. "isa=avx2", which pins the
+    // BVH layout so golden images match across CPUs; render.md §3.2). Embree errors raised
+    // by any later call are rethrown as rime::Error naming the Embree error code.
+    explicit EmbreeScene(const std::string& deviceConfig = "");
+    ~EmbreeScene();
+    EmbreeScene(const EmbreeScene&) = delete;
+    EmbreeScene& operator=(const EmbreeScene&) = delete;
+
+    // Triangles as index triples into `positions`. Returns the geometry id.
+    uint32_t addTriangleMesh(const std::vector<Vec3d>& positions,
+                             const std::vector<uint32_t>& indices);
+    // One geometry holding several spheres; the hit's primitive is the index into the vectors.
+    uint32_t addSpheres(const std::vector<Vec3d>& centres, const std::vector<double>& radii);
+
+    // Builds the BVH; must precede queries. Throws rime::Error on Embree failures.
+    void commit();
+
+    // Closest hit with t in (tNear, tFar); false on a miss. Thread-safe after commit().
+    bool intersect(const Vec3d& origin, const Vec3d& direction, double tNear, double tFar,
+                   RayHit& hit) const;
+    // True when anything lies on the segment (tNear, tFar).
+    bool occluded(const Vec3d& origin, const Vec3d& direction, double tNear, double tFar) const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> mImpl;
+};
+
+}  // namespace rime::render

@@ -1,0 +1,169 @@
+#include "render/path_tracer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "render/sampling.h"
+
+namespace rime::render {
+
+namespace {
+
+// Spawned rays start this far (relative to the coordinates' magnitude) off the surface, on
+// the side they leave towards. Embree intersects in float, so a hit can lie a few float
+// ulps from the true surface; 1e-5 relative is ~100 ulps, small against any shot geometry.
+constexpr double kRayOffset = 1e-5;
+// Films a shadow ray may cross (a bubble is two; foams are more).
+constexpr int kMaxFilmCrossings = 32;
+
+double offsetScale(const Vec3d& p) {
+    return kRayOffset * (1 + std::max(std::abs(p.x), std::max(std::abs(p.y), std::abs(p.z))));
+}
+
+Vec3d offsetOrigin(const Vec3d& p, const Vec3d& n, const Vec3d& towards) {
+    const double e = offsetScale(p);
+    return dot(towards, n) >= 0 ? p + n * e : p - n * e;
+}
+
+}  // namespace
+
+PathTracer::PathTracer(const RenderScene& scene, const PathSettings& settings)
+    : mScene(scene), mSettings(settings) {
+    if (settings.maxDepth < 0) throw InputError("max depth must be >= 0");
+    if (settings.rouletteDepth < 1) throw InputError("roulette depth must be >= 1");
+}
+
+Spectrum PathTracer::shadowTransmittance(const Vec3d& origin, const Vec3d& d, double tFar,
+                                         uint32_t& rays) const {
+    ++rays;
+    if (!mScene.hasFilms()) return mScene.occluded(origin, d, 0, tFar) ? Spectrum() : Spectrum(1);
+    // Films pass light straight through, so a light sample behind one is still a valid
+    // connection: walk the ray through every film it crosses, filtering by T(θ).
+    const bool finite = std::isfinite(tFar);
+    const Vec3d target = finite ? origin + d * tFar : Vec3d{};
+    Spectrum tr(1);
+    Vec3d o = origin;
+    double remaining = tFar;
+    for (int crossing = 0; crossing < kMaxFilmCrossings; ++crossing) {
+        SurfaceHit hit;
+        if (!mScene.intersect(o, d, 0, hit) || (finite && hit.t >= remaining)) return tr;
+        const Material& m = mScene.desc().materials[hit.material];
+        if (m.type != MaterialType::SoapFilm) return {};
+        tr *= filmTransmittance(m, std::abs(dot(d, hit.n)));
+        if (tr.isBlack()) return tr;
+        o = offsetOrigin(hit.p, hit.n, d);
+        if (finite) remaining = length(target - o);
+        ++rays;
+    }
+    return {};  // more films than we follow: count as blocked (a tiny, conservative loss)
+}
+
+PathResult PathTracer::trace(const Vec3d& origin, const Vec3d& direction,
+                             const PixelSampler& sampler) const {
+    PathResult result;
+    Spectrum beta(1);
+    double radianceScale = 1;  // product of the lobes' radianceScale (η² bookkeeping)
+    bool specular = true;      // last vertex was delta (or the camera): no MIS on emission
+    double prevPdf = 0;
+    Vec3d prevP = origin;
+    Vec3d o = origin, d = direction;
+    const auto& materials = mScene.desc().materials;
+
+    // `vertex` counts every surface hit and keys the random dimensions; `depth` counts
+    // scattering events only: passing straight through a film is a filter, not a bounce, so
+    // it must not cut paths short (their light samples saw through the film already).
+    int depth = 0, passes = 0;
+    for (int vertex = 0;; ++vertex) {
+        SurfaceHit hit;
+        ++result.rays;
+        if (!mScene.intersect(o, d, 0, hit)) {
+            const Spectrum le = mScene.escapedRadiance(d);
+            if (!le.isBlack()) {
+                const double w = specular ? 1 : powerHeuristic(prevPdf, mScene.escapedPdf(d));
+                result.radiance += beta * le * w;
+            }
+            break;
+        }
+        const Material& m = materials[hit.material];
+        if (vertex == 0) {
+            result.hit = true;
+            result.normal = dot(hit.n, d) > 0 ? -hit.n : hit.n;
+            result.albedo = m.type == MaterialType::Diffuse ? m.albedo : Spectrum(1);
+            result.distance = hit.t;
+        }
+        if (!hit.emission.isBlack()) {
+            const double w =
+                specular ? 1 : powerHeuristic(prevPdf, mScene.lightPdf(prevP, d, hit));
+            result.radiance += beta * hit.emission * w;
+        }
+        // Delta surfaces decide after sampling whether this is a scattering event.
+        const bool delta = isDeltaMaterial(m);
+        if (!delta && depth >= mSettings.maxDepth) break;
+
+        const Vec3d wo = -d;
+        if (!delta) {
+            LightSample ls;
+            if (mScene.sampleLight(hit.p, sampler.bounce(vertex, kDimLightSelect),
+                                   sampler.bounce(vertex, kDimLightU),
+                                   sampler.bounce(vertex, kDimLightV), ls) &&
+                ls.pdf > 0) {
+                const Spectrum f = evalBsdf(m, wo, ls.wi, hit.n);
+                const double cosI = std::abs(dot(ls.wi, hit.n));
+                if (!f.isBlack() && cosI > 0) {
+                    const Vec3d so = offsetOrigin(hit.p, hit.n, ls.wi);
+                    double tFar = ls.distance;
+                    if (std::isfinite(tFar)) {
+                        const Vec3d target = hit.p + ls.wi * ls.distance;
+                        tFar = length(target - so) - 2 * offsetScale(target);
+                    }
+                    const Spectrum tr =
+                        tFar > 0 ? shadowTransmittance(so, ls.wi, tFar, result.rays) : Spectrum();
+                    if (!tr.isBlack()) {
+                        const double w =
+                            ls.delta ? 1 : powerHeuristic(ls.misPdf, pdfBsdf(m, wo, ls.wi, hit.n));
+                        result.radiance += beta * tr * f * ls.radiance * (cosI * w / ls.pdf);
+                    }
+                }
+            }
+        }
+
+        BsdfSample bs;
+        if (!sampleBsdf(m, wo, hit.n, sampler.bounce(vertex, kDimBsdfLobe),
+                        sampler.bounce(vertex, kDimBsdfU), sampler.bounce(vertex, kDimBsdfV),
+                        bs))
+            break;
+        if (bs.passThrough) {
+            if (++passes > kMaxFilmCrossings * (mSettings.maxDepth + 1)) break;
+        } else {
+            if (depth >= mSettings.maxDepth) break;
+            ++depth;
+        }
+        beta *= bs.weight;
+        if (beta.isBlack()) break;
+        radianceScale *= bs.radianceScale;
+        if (!bs.passThrough) {
+            specular = bs.delta;
+            prevPdf = bs.pdf;
+            prevP = hit.p;
+        }
+        // A pass-through keeps the last real vertex's pdf and position: the light sample taken
+        // there saw through this film (shadowTransmittance), so emission found beyond it must be
+        // MIS-weighted against that sample, not counted as a specular connection.
+        o = offsetOrigin(hit.p, hit.n, bs.wi);
+        d = bs.wi;
+
+        // Roulette on the throughput without the η² factor: radiance concentrating inside
+        // glass is not a sign that the path matters less.
+        if (!bs.passThrough && depth >= mSettings.rouletteDepth) {
+            const double survive = std::min(1.0, beta.maxComponent() / radianceScale);
+            if (survive < 1) {
+                if (sampler.bounce(vertex, kDimRoulette) >= survive) break;
+                beta *= 1 / survive;
+            }
+        }
+    }
+    return result;
+}
+
+}  // namespace rime::render

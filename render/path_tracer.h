@@ -1,0 +1,46 @@
+// Unidirectional path tracing with next-event estimation and multiple importance sampling
+// (power heuristic) between light and BSDF sampling, and Russian roulette. One call traces
+// one camera path; the caller (renderer.cpp) owns pixels and threads.
+#pragma once
+
+#include <cstdint>
+
+#include "render/pixel_sampler.h"
+#include "render/render_scene.h"
+
+namespace rime::render {
+
+struct PathSettings {
+    int maxDepth = 8;         // scattering events; emission is gathered at up to maxDepth + 1
+                              // path vertices (pbrt's convention)
+    int rouletteDepth = 3;    // Russian roulette from this many scattering events on
+};
+
+// One path's radiance plus the first-hit data for the AOVs.
+struct PathResult {
+    Spectrum radiance;
+    bool hit = false;   // camera ray hit geometry (alpha)
+    Vec3d normal;       // first hit's geometric normal, facing the camera
+    Spectrum albedo;    // first hit's reflectance (white for dielectrics)
+    double distance = 0;  // first hit's ray distance
+    uint32_t rays = 0;    // closest-hit plus shadow rays traced
+};
+
+class PathTracer {
+public:
+    PathTracer(const RenderScene& scene, const PathSettings& settings);
+    PathResult trace(const Vec3d& origin, const Vec3d& direction,
+                     const PixelSampler& sampler) const;
+
+private:
+    // What a shadow ray from o along unit d keeps up to distance tFar (infinite: to the sky):
+    // zero when anything opaque is in the way, the product of the films' straight-through
+    // transmittances otherwise. Adds the rays it traces to `rays`.
+    Spectrum shadowTransmittance(const Vec3d& o, const Vec3d& d, double tFar,
+                                 uint32_t& rays) const;
+
+    const RenderScene& mScene;
+    PathSettings mSettings;
+};
+
+}  // namespace rime::render

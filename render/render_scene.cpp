@@ -1,0 +1,287 @@
+#include "render/render_scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/error.h"
+#include "render/sampling.h"
+
+namespace rime::render {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+bool isValidEmission(const Spectrum& e) {
+    return e.r >= 0 && e.g >= 0 && e.b >= 0 && std::isfinite(e.r) && std::isfinite(e.g) &&
+           std::isfinite(e.b);
+}
+
+void checkMaterial(int material, std::size_t count, const std::string& what) {
+    if (material < 0 || static_cast<std::size_t>(material) >= count)
+        throw InputError(what + ": material index " + std::to_string(material) +
+                         " out of range (" + std::to_string(count) + " materials)");
+}
+
+}  // namespace
+
+RenderScene::RenderScene(const SceneDesc& desc, const std::string& embreeConfig)
+    : mDesc(desc), mEmbree(std::make_unique<EmbreeScene>(embreeConfig)) {
+    for (Material& m : mDesc.materials) {
+        validateMaterial(m);
+        if (m.type != MaterialType::SoapFilm) continue;
+        const ThinFilmRgbTable* table = nullptr;
+        for (std::size_t i = 0; i < mFilmTables.size(); ++i)
+            if (mFilmIndices[i] == m.ior) table = mFilmTables[i].get();
+        if (!table) {
+            ThinFilm film;
+            film.filmIndex = m.ior;
+            mFilmTables.push_back(std::make_unique<ThinFilmRgbTable>(film));
+            mFilmIndices.push_back(m.ior);
+            table = mFilmTables.back().get();
+        }
+        m.filmTable = table->view();
+    }
+    if (!isValidEmission(mDesc.environment))
+        throw InputError("environment: radiance must be finite and >= 0");
+
+    for (std::size_t i = 0; i < mDesc.meshes.size(); ++i) {
+        const MeshDesc& mesh = mDesc.meshes[i];
+        const std::string what = "mesh " + std::to_string(i);
+        checkMaterial(mesh.material, mDesc.materials.size(), what);
+        if (!isValidEmission(mesh.emission))
+            throw InputError(what + ": emission must be finite and >= 0");
+        const uint32_t id = mEmbree->addTriangleMesh(mesh.positions, mesh.indices);
+        if (mGeometry.size() <= id) mGeometry.resize(id + 1);
+        mGeometry[id] = {false, static_cast<int>(i)};
+        mMeshLight.push_back(-1);
+        if (!mesh.emission.isBlack()) {
+            Light light{LightKind::Mesh, static_cast<int>(i), {}, 0};
+            double sum = 0;
+            for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+                const Vec3d& a = mesh.positions[mesh.indices[t]];
+                const Vec3d& b = mesh.positions[mesh.indices[t + 1]];
+                const Vec3d& c = mesh.positions[mesh.indices[t + 2]];
+                sum += 0.5 * length(cross(b - a, c - a));
+                light.cdf.push_back(sum);
+            }
+            if (!(sum > 0)) throw InputError(what + ": emissive mesh has zero area");
+            for (double& v : light.cdf) v /= sum;
+            light.area = sum;
+            mMeshLight.back() = static_cast<int>(mLights.size());
+            mLights.push_back(std::move(light));
+        }
+    }
+    if (!mDesc.spheres.empty()) {
+        std::vector<Vec3d> centres;
+        std::vector<double> radii;
+        for (std::size_t i = 0; i < mDesc.spheres.size(); ++i) {
+            const SphereDesc& s = mDesc.spheres[i];
+            const std::string what = "sphere " + std::to_string(i);
+            checkMaterial(s.material, mDesc.materials.size(), what);
+            if (!isValidEmission(s.emission))
+                throw InputError(what + ": emission must be finite and >= 0");
+            centres.push_back(s.centre);
+            radii.push_back(s.radius);
+            mSphereLight.push_back(-1);
+            if (!s.emission.isBlack()) {
+                mSphereLight.back() = static_cast<int>(mLights.size());
+                mLights.push_back(
+                    {LightKind::Sphere, static_cast<int>(i), {}, 4 * kPi * s.radius * s.radius});
+            }
+        }
+        const uint32_t id = mEmbree->addSpheres(centres, radii);
+        if (mGeometry.size() <= id) mGeometry.resize(id + 1);
+        mGeometry[id] = {true, -1};
+    }
+    for (std::size_t i = 0; i < mDesc.pointLights.size(); ++i) {
+        if (!isValidEmission(mDesc.pointLights[i].intensity))
+            throw InputError("point light: intensity must be finite and >= 0");
+        mLights.push_back({LightKind::Point, static_cast<int>(i), {}, 0});
+    }
+    for (std::size_t i = 0; i < mDesc.suns.size(); ++i) {
+        DirectionalLight& sun = mDesc.suns[i];
+        if (!isValidEmission(sun.irradiance))
+            throw InputError("sun: irradiance must be finite and >= 0");
+        if (!(length(sun.direction) > 0)) throw InputError("sun: direction must be non-zero");
+        if (!(sun.angularRadius >= 0 && sun.angularRadius < kPi / 2))
+            throw InputError("sun: angular radius must lie in [0, pi/2)");
+        sun.direction = normalize(sun.direction);
+        const double sinA = std::sin(sun.angularRadius);
+        mSunCosMax.push_back(std::cos(sun.angularRadius));
+        // Radiance of a uniform disc giving irradiance E at normal incidence: E / (π sin²α).
+        mSunRadiance.push_back(sun.angularRadius > 0 ? 1 / (kPi * sinA * sinA) : 0);
+        mLights.push_back({LightKind::Sun, static_cast<int>(i), {}, 0});
+    }
+    if (!mDesc.environment.isBlack()) {
+        mEnvironmentLight = static_cast<int>(mLights.size());
+        mLights.push_back({LightKind::Environment, -1, {}, 0});
+    }
+    mEmbree->commit();
+}
+
+bool RenderScene::intersect(const Vec3d& o, const Vec3d& d, double tNear, SurfaceHit& hit) const {
+    RayHit rh;
+    if (!mEmbree->intersect(o, d, tNear, kInf, rh)) return false;
+    const Geometry& g = mGeometry[rh.geometry];
+    hit.t = rh.t;
+    if (g.sphere) {
+        const SphereDesc& s = mDesc.spheres[rh.primitive];
+        // Embree's float hit is re-projected onto the double-precision sphere so that
+        // secondary rays start on the surface, not a few float ulps off it.
+        const Vec3d q = o + d * rh.t - s.centre;
+        const double len = length(q);
+        hit.n = len > 0 ? q / len : Vec3d{0, 0, 1};
+        hit.p = s.centre + hit.n * s.radius;
+        hit.material = s.material;
+        hit.emission = s.emission;
+        hit.light = mSphereLight[rh.primitive];
+    } else {
+        const MeshDesc& m = mDesc.meshes[g.mesh];
+        const std::size_t t = 3 * static_cast<std::size_t>(rh.primitive);
+        const Vec3d& a = m.positions[m.indices[t]];
+        const Vec3d& b = m.positions[m.indices[t + 1]];
+        const Vec3d& c = m.positions[m.indices[t + 2]];
+        hit.p = a * (1 - rh.u - rh.v) + b * rh.u + c * rh.v;
+        const Vec3d n = cross(b - a, c - a);
+        const double len = length(n);
+        hit.n = len > 0 ? n / len : Vec3d{0, 0, 1};
+        hit.material = m.material;
+        hit.emission = m.emission;
+        hit.light = mMeshLight[g.mesh];
+    }
+    return true;
+}
+
+bool RenderScene::sampleLight(const Vec3d& p, double u0, double u1, double u2,
+                              LightSample& out) const {
+    const int n = lightCount();
+    if (n == 0) return false;
+    const int li = std::min(n - 1, static_cast<int>(u0 * n));
+    const double select = 1.0 / n;
+    const Light& light = mLights[li];
+    switch (light.kind) {
+        case LightKind::Point: {
+            const PointLight& pl = mDesc.pointLights[light.index];
+            const Vec3d d = pl.position - p;
+            const double r2 = lengthSquared(d);
+            if (!(r2 > 0)) return false;
+            out.distance = std::sqrt(r2);
+            out.wi = d / out.distance;
+            out.radiance = pl.intensity / r2;
+            out.pdf = select;
+            out.misPdf = 0;
+            out.delta = true;
+            return true;
+        }
+        case LightKind::Sun: {
+            const DirectionalLight& sun = mDesc.suns[light.index];
+            out.distance = kInf;
+            if (sun.angularRadius == 0) {
+                out.wi = sun.direction;
+                out.radiance = sun.irradiance;
+                out.pdf = select;
+                out.misPdf = 0;
+                out.delta = true;
+                return true;
+            }
+            const double cosMax = mSunCosMax[light.index];
+            out.wi = Frame(sun.direction).toWorld(uniformCone(u1, u2, cosMax));
+            out.radiance = sun.irradiance * mSunRadiance[light.index];
+            out.pdf = select / (2 * kPi * (1 - cosMax));
+            out.misPdf = escapedPdf(out.wi);
+            out.delta = false;
+            return true;
+        }
+        case LightKind::Environment: {
+            out.wi = uniformSphere(u1, u2);
+            out.distance = kInf;
+            out.radiance = mDesc.environment;
+            out.pdf = select / (4 * kPi);
+            out.misPdf = escapedPdf(out.wi);
+            out.delta = false;
+            return true;
+        }
+        case LightKind::Mesh: {
+            const MeshDesc& m = mDesc.meshes[light.index];
+            // Triangle by area with u1, then u1 rescaled within the chosen cell for reuse.
+            const auto it = std::upper_bound(light.cdf.begin(), light.cdf.end(), u1);
+            const std::size_t tri =
+                std::min<std::size_t>(it - light.cdf.begin(), light.cdf.size() - 1);
+            const double lo = tri == 0 ? 0 : light.cdf[tri - 1];
+            const double width = light.cdf[tri] - lo;
+            const double uu = width > 0 ? std::min((u1 - lo) / width, 1.0 - 1e-12) : 0.5;
+            const Vec3d& a = m.positions[m.indices[3 * tri]];
+            const Vec3d& b = m.positions[m.indices[3 * tri + 1]];
+            const Vec3d& c = m.positions[m.indices[3 * tri + 2]];
+            double b0, b1;
+            uniformTriangle(uu, u2, b0, b1);
+            const Vec3d q = a * b0 + b * b1 + c * (1 - b0 - b1);
+            const Vec3d nl = normalize(cross(b - a, c - a));
+            const Vec3d d = q - p;
+            const double r2 = lengthSquared(d);
+            if (!(r2 > 0)) return false;
+            out.distance = std::sqrt(r2);
+            out.wi = d / out.distance;
+            const double cosL = std::abs(dot(nl, out.wi));
+            if (cosL <= 0) return false;
+            out.radiance = m.emission;
+            out.pdf = select / light.area * r2 / cosL;
+            out.misPdf = out.pdf;
+            out.delta = false;
+            return true;
+        }
+        case LightKind::Sphere: {
+            const SphereDesc& s = mDesc.spheres[light.index];
+            const Vec3d nl = uniformSphere(u1, u2);
+            const Vec3d q = s.centre + nl * s.radius;
+            const Vec3d d = q - p;
+            const double r2 = lengthSquared(d);
+            if (!(r2 > 0)) return false;
+            out.distance = std::sqrt(r2);
+            out.wi = d / out.distance;
+            const double cosL = std::abs(dot(nl, out.wi));
+            if (cosL <= 0) return false;
+            out.radiance = s.emission;
+            out.pdf = select / light.area * r2 / cosL;
+            out.misPdf = out.pdf;
+            out.delta = false;
+            return true;
+        }
+    }
+    return false;
+}
+
+double RenderScene::lightPdf(const Vec3d& p, const Vec3d& wi, const SurfaceHit& hit) const {
+    if (hit.light < 0) return 0;
+    const double cosL = std::abs(dot(hit.n, wi));
+    if (cosL <= 0) return 0;
+    const double r2 = lengthSquared(hit.p - p);
+    return r2 / (cosL * mLights[hit.light].area * lightCount());
+}
+
+Spectrum RenderScene::escapedRadiance(const Vec3d& d) const {
+    Spectrum l = mDesc.environment;
+    for (std::size_t i = 0; i < mDesc.suns.size(); ++i) {
+        const DirectionalLight& sun = mDesc.suns[i];
+        if (sun.angularRadius > 0 && dot(d, sun.direction) >= mSunCosMax[i])
+            l += sun.irradiance * mSunRadiance[i];
+    }
+    return l;
+}
+
+double RenderScene::escapedPdf(const Vec3d& d) const {
+    const int n = lightCount();
+    if (n == 0) return 0;
+    double pdf = mEnvironmentLight >= 0 ? 1 / (4 * kPi) : 0;
+    for (std::size_t i = 0; i < mDesc.suns.size(); ++i) {
+        const DirectionalLight& sun = mDesc.suns[i];
+        if (sun.angularRadius > 0 && dot(d, sun.direction) >= mSunCosMax[i])
+            pdf += 1 / (2 * kPi * (1 - mSunCosMax[i]));
+    }
+    return pdf / n;
+}
+
+}  // namespace rime::render

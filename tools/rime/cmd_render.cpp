@@ -1,0 +1,106 @@
+// rime render: path-trace a scene's `render` section to one OpenEXR file per frame.
+// Complete frames that already exist are skipped (a re-run after a farm node died resumes),
+// unless --overwrite.
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "core/error.h"
+#include "core/frames.h"
+#include "core/interrupt.h"
+#include "core/log.h"
+#include "exit_codes.h"
+#include "io/exr_image.h"
+#include "options.h"
+#include "render/render_output.h"
+#include "render/render_scene.h"
+#include "render/renderer.h"
+#include "render/scene_from_file.h"
+#include "scene_loading.h"
+
+namespace rime::cli {
+
+Runner addRenderCommand(CLI::App& root) {
+    auto* cmd = root.add_subcommand("render", "Path-trace the scene to OpenEXR frames");
+    struct State {
+        CommonOptions common;
+        std::string scene;
+        std::string output;
+        std::optional<int> spp, maxDepth;
+        bool overwrite = false;
+    };
+    auto s = std::make_shared<State>();
+    cmd->add_option("scene", s->scene, "Scene file (.toml)")->required();
+    cmd->add_option("-o,--output", s->output, "EXR pattern, e.g. out/shot.####.exr "
+                                              "(overrides render.output)");
+    cmd->add_option("--spp", s->spp, "Samples per pixel (overrides render.spp)");
+    cmd->add_option("--max-depth", s->maxDepth, "Most bounces (overrides render.max_depth)");
+    cmd->add_flag("--overwrite", s->overwrite, "Re-render frames whose complete EXR exists");
+    addCommonOptions(*cmd, s->common);
+
+    return [s]() -> int {
+        applyCommonOptions(s->common);
+        std::vector<std::string> extra;
+        if (!s->output.empty()) extra.push_back("render.output=" + s->output);
+        if (s->spp) extra.push_back("render.spp=" + std::to_string(*s->spp));
+        if (s->maxDepth) extra.push_back("render.max_depth=" + std::to_string(*s->maxDepth));
+        auto loaded = loadSceneForCommand(s->scene, s->common, extra);
+        if (!loaded) return kExitBadInput;
+        const scene::Scene& sc = *loaded;
+        if (sc.getString("scene.device") != "cpu")
+            throw DeviceError("rime render runs on the CPU only (Embree); use --device cpu");
+
+        std::vector<int> frames;
+        std::optional<core::FramePattern> pattern;
+        try {
+            frames = core::parseFrameRange(sc.getString("scene.frames"));
+        } catch (const InputError& e) {
+            throw InputError(sceneValueError(sc, "scene.frames", e.what()));
+        }
+        try {
+            pattern.emplace(sc.getString("render.output"));
+            pattern->requireDistinct(frames);
+        } catch (const InputError& e) {
+            throw InputError(sceneValueError(sc, "render.output", e.what()));
+        }
+
+        // The scene is static for now: one BVH serves every frame, and every frame uses the
+        // scene's seed (noise does not crawl across a static shot; Cycles' default too).
+        const render::SceneDesc desc = render::sceneDescFromScene(sc);
+        const render::RenderScene scene(desc, sc.getString("render.embree_config"));
+        render::RenderSettings settings = render::renderSettingsFromScene(sc);
+        settings.threads = s->common.threads;
+        settings.showProgress = !s->common.quiet;
+        const core::Interrupter interrupter;
+        settings.interrupter = &interrupter;
+
+        int rendered = 0, skipped = 0;
+        for (int frame : frames) {
+            const std::string path = pattern->path(frame);
+            if (!s->overwrite && io::isCompleteExr(path)) {
+                core::logInfo("render: frame ", frame, ": ", path,
+                              " exists and is complete; skipped (--overwrite re-renders)");
+                ++skipped;
+                continue;
+            }
+            interrupter.poll();
+            const render::RenderImage image = render::renderImage(scene, settings);
+            io::MetaMap extra;
+            extra["rime/frame"] = static_cast<int64_t>(frame);
+            extra["rime/scene"] = s->scene;
+            extra["rime/sceneName"] = sc.getString("scene.name");
+            render::writeRenderExr(path, image, settings, desc.camera, extra);
+            core::logInfo("render: frame ", frame, " -> ", path, ": ", settings.width, "x",
+                          settings.height, " at ", settings.spp, " spp in ", image.stats.seconds,
+                          " s, ", image.stats.raysPerSecond() / 1e6, " Mrays/s");
+            ++rendered;
+        }
+        core::logInfo("render: ", rendered, " frames rendered, ", skipped, " skipped");
+        return kExitOk;
+    };
+}
+
+}  // namespace rime::cli
