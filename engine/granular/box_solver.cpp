@@ -58,11 +58,11 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 // small or x is near a stable state.
 struct NonlinearSystem {
     int size = 0;
-    // Residual r(x) and, if jac != nullptr, its Jacobian dr/dx. Entries that
-    // are exactly zero may be left out: the pattern may change, and is
-    // re-analysed when it does.
+    // Residual r(x) and, if jac != nullptr, the lower triangle of its
+    // symmetric Jacobian dr/dx. Entries that are exactly zero may be left
+    // out: the pattern may change, and is re-analysed when it does.
     std::function<void(const Vec& x, Vec& r, SpMat* jac)> evaluate;
-    SpMat mass;
+    SpMat mass;  // lower triangle, within the pattern of the Jacobian's local blocks
     // r_k / volume_k is the residual per unit area, judged in the max norm.
     Vec volume;
     // Whether x lies in the admissible set (e.g. T^{1/2} > 0).
@@ -101,15 +101,15 @@ bool samePattern(const SpMat& a, const SpMat& b) {
 // The factorisation is most of the cost, and between consecutive steps the
 // matrix changes little (Q moves by a bounded amount, dτ by a bounded
 // factor). So a step first tries the last factorisation as a preconditioner
-// of BiCGSTAB on the current matrix, solved to the same accuracy as the
-// direct solve; only if that does not converge in a few iterations is the
-// matrix factorised afresh. Each step still solves its own implicit-Euler
-// (or Newton) system exactly, up to round-off: the iteration is unchanged.
+// of BiCGSTAB on the current matrix, to the relative accuracy rtol the
+// caller asks for; only if that does not converge in a few iterations is the
+// matrix factorised afresh. Each step solves its own implicit-Euler (or
+// Newton) system, not a lagged one.
 class LinearSolver {
 public:
     // a: lower triangle of the symmetric matrix; dtau: the step it was built with.
-    bool solve(const SpMat& a, const Vec& b, Vec& x, double dtau, int& factorizations) {
-        const double rtol = 1e-10;
+    bool solve(const SpMat& a, const Vec& b, Vec& x, double dtau, int& factorizations,
+               double rtol) {
         // The last factorisation is a good preconditioner while the mass
         // term M/dτ has changed little, or is negligible on both.
         const bool close = (dtau < 3.0 * mDtau && dtau > mDtau / 3.0) ||
@@ -230,7 +230,10 @@ NewtonResult solveNonlinear(const NonlinearSystem& sys, Vec& x, int maxIteration
         const SpMat a = SpMat((1.0 / dtau) * sys.mass - jac).triangularView<Eigen::Lower>();
         out.assemblySeconds += secondsSince(t0);
         t0 = std::chrono::steady_clock::now();
-        const bool solved = linear.solve(a, r, dx, dtau, out.factorizations);
+        // Inexact Newton: the solve's relative accuracy tightens with the
+        // residual (Eisenstat-Walker style), 1e-4 far away, 1e-10 at the end.
+        const double eta = std::clamp(1e-2 * rNorm / out.history.front(), 1e-10, 1e-4);
+        const bool solved = linear.solve(a, r, dx, dtau, out.factorizations, eta);
         out.linearSeconds += secondsSince(t0);
         if (!solved) {
             dtau *= 0.25;
