@@ -15,6 +15,34 @@
 #endif
 
 namespace rime::cli {
+namespace {
+
+// Google Benchmark's filter is a case-sensitive regex; `rime bench granular`
+// should find BM_GranularBoxSolve, so letters outside brackets and escapes
+// become two-case classes ("ab" -> "[aA][bB]").
+std::string caseInsensitive(const std::string& re) {
+    std::string out;
+    bool inClass = false, escaped = false;
+    for (char c : re) {
+        const bool letter = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z');
+        if (escaped || inClass || !letter) {
+            out += c;
+            if (escaped) escaped = false;
+            else if (c == '\\') escaped = true;
+            else if (c == '[') inClass = true;
+            else if (c == ']') inClass = false;
+            continue;
+        }
+        const char lower = static_cast<char>(c | 0x20), upper = static_cast<char>(c & ~0x20);
+        out += '[';
+        out += lower;
+        out += upper;
+        out += ']';
+    }
+    return out;
+}
+
+}  // namespace
 
 Runner addBenchCommand(CLI::App& root) {
     auto* cmd = root.add_subcommand("bench", "Run performance benchmarks (Google Benchmark)");
@@ -27,7 +55,7 @@ Runner addBenchCommand(CLI::App& root) {
     auto s = std::make_shared<State>();
     addCommonOptions(*cmd, s->common);
     cmd->add_option("filter", s->filter,
-                    "Regular expression selecting benchmarks, e.g. HashGrid or 'cuda'");
+                    "Regular expression (case-insensitive) selecting benchmarks: granular, hashgrid, 'cuda'");
     cmd->add_flag("--list", s->list, "List the benchmarks and exit");
     cmd->add_option("--benchmark", s->extra,
                     "Pass an option to Google Benchmark, e.g. --benchmark=--benchmark_format=json")
@@ -36,7 +64,8 @@ Runner addBenchCommand(CLI::App& root) {
         applyCommonOptions(s->common);
 #if defined(RIME_WITH_BENCH)
         std::vector<std::string> args{"rime bench"};
-        if (!s->filter.empty()) args.push_back("--benchmark_filter=" + s->filter);
+        if (!s->filter.empty())
+            args.push_back("--benchmark_filter=" + caseInsensitive(s->filter));
         if (s->list) args.push_back("--benchmark_list_tests=true");
         for (const auto& e : s->extra) args.push_back(e);
         std::vector<char*> argv;
