@@ -14,52 +14,20 @@
 #include <thread>
 #include <vector>
 
+#include "cli/run_rime.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kRime = std::string(RIME_BINARY_DIR) + "/bin/rime";
-const std::string kSource = RIME_SOURCE_DIR;
+using rime::testing::kRime;
+using rime::testing::kSource;
+using rime::testing::lines;
+using rime::testing::Result;
+using rime::testing::run;
+using rime::testing::slurp;
 
-struct Result {
-    int code = -1;
-    std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-    std::ifstream f(p);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
-
-fs::path scratch(const std::string& name) {
-    fs::path d = fs::path(RIME_BINARY_DIR) / "test-scratch" / ("cli-" + name);
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
-
-// Runs rime with `args` (already shell-quoted where needed) from the source
-// directory, so scene paths in messages are the repo-relative ones users see.
-Result run(const std::string& args, const fs::path& dir) {
-    const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const std::string cmd = "cd '" + kSource + "' && '" + kRime + "' " + args + " >'" +
-                            out.string() + "' 2>'" + err.string() + "'";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-}
-
-std::vector<std::string> lines(const std::string& text) {
-    std::vector<std::string> v;
-    std::istringstream s(text);
-    for (std::string l; std::getline(s, l);) v.push_back(l);
-    return v;
-}
+fs::path scratch(const std::string& name) { return rime::testing::scratch("cli-" + name); }
 
 TEST(Cli, CheckValidSceneExitsZero) {
     const Result r = run("check scenes/default.toml", scratch("valid"));

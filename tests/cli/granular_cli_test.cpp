@@ -13,54 +13,21 @@
 #include <string>
 #include <vector>
 
+#include "cli/run_rime.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kRime = std::string(RIME_BINARY_DIR) + "/bin/rime";
-const std::string kSource = RIME_SOURCE_DIR;
 // Coarse enough for CI; the derived constants and file layouts do not depend on the grid.
 const std::string kCoarse = " --set granular.nx=21 --set granular.ny=21";
 
-struct Result {
-    int code = -1;
-    std::string out, err;
-};
+using rime::testing::lines;
+using rime::testing::Result;
+using rime::testing::run;
+using rime::testing::slurp;
 
-std::string slurp(const fs::path& p) {
-    std::ifstream f(p);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
-
-fs::path scratch(const std::string& name) {
-    fs::path d = fs::path(RIME_BINARY_DIR) / "test-scratch" / ("granular-" + name);
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
-
-// Runs rime from the source directory, so scene paths are the repo-relative ones users see.
-// stdout/stderr go next to (not into) the output directories the tests inspect.
-Result run(const std::string& args, const fs::path& dir) {
-    const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const std::string cmd = "cd '" + kSource + "' && '" + kRime + "' " + args + " >'" +
-                            out.string() + "' 2>'" + err.string() + "'";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-}
-
-std::vector<std::string> lines(const std::string& text) {
-    std::vector<std::string> v;
-    std::istringstream s(text);
-    for (std::string l; std::getline(s, l);) v.push_back(l);
-    return v;
-}
+fs::path scratch(const std::string& name) { return rime::testing::scratch("granular-" + name); }
 
 // The top-level "key": value pairs of summary.json, values as text (numbers, null, strings,
 // arrays kept verbatim). Enough for a flat file we write ourselves.
