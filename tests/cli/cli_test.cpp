@@ -180,3 +180,18 @@ TEST(Cli, InfoOnGarbageIsAnError) {
 }
 
 }  // namespace
+
+namespace {
+TEST(CliRender, PreviewPngBesideTheExr) {
+    const fs::path d = scratch("render-preview");
+    const Result r = run("render scenes/render/ice_box.toml --set render.width=48 "
+                         "--set render.height=32 --spp 2 --preview -o '" +
+                             (d / "f.####.exr").string() + "'",
+                         d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    ASSERT_TRUE(fs::exists(d / "f.0001.exr"));
+    const std::string png = slurp(d / "f.0001.png");
+    ASSERT_GT(png.size(), 8u);
+    EXPECT_EQ(png.substr(1, 3), "PNG");
+}
+}  // namespace

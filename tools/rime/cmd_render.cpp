@@ -2,6 +2,7 @@
 // Complete frames that already exist are skipped (a re-run after a farm node died resumes),
 // unless --overwrite.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -14,6 +15,7 @@
 #include "core/log.h"
 #include "exit_codes.h"
 #include "io/exr_image.h"
+#include "io/png_image.h"
 #include "options.h"
 #include "render/render_output.h"
 #include "render/render_scene.h"
@@ -31,6 +33,8 @@ Runner addRenderCommand(CLI::App& root) {
         std::string output;
         std::optional<int> spp, maxDepth;
         bool overwrite = false;
+        bool preview = false;
+        float exposure = 0.0f;
     };
     auto s = std::make_shared<State>();
     cmd->add_option("scene", s->scene, "Scene file (.toml)")->required();
@@ -39,6 +43,9 @@ Runner addRenderCommand(CLI::App& root) {
     cmd->add_option("--spp", s->spp, "Samples per pixel (overrides render.spp)");
     cmd->add_option("--max-depth", s->maxDepth, "Most bounces (overrides render.max_depth)");
     cmd->add_flag("--overwrite", s->overwrite, "Re-render frames whose complete EXR exists");
+    cmd->add_flag("--preview", s->preview,
+                  "Also write an 8-bit sRGB PNG beside each EXR (name.####.png), clamped");
+    cmd->add_option("--exposure", s->exposure, "Preview exposure in stops (default 0)");
     addCommonOptions(*cmd, s->common);
 
     return [s]() -> int {
@@ -93,6 +100,23 @@ Runner addRenderCommand(CLI::App& root) {
             extra["rime/scene"] = s->scene;
             extra["rime/sceneName"] = sc.getString("scene.name");
             render::writeRenderExr(path, image, settings, desc.camera, extra);
+            if (s->preview) {
+                // The PNG is for people to look at; the EXR holds the data.
+                std::vector<float> rgb(3 * static_cast<size_t>(image.width) *
+                                       static_cast<size_t>(image.height));
+                for (int y = 0; y < image.height; ++y) {
+                    for (int x = 0; x < image.width; ++x) {
+                        const render::Rgb m = image.beauty.mean(x, y);
+                        const size_t i = 3 * (static_cast<size_t>(y) * image.width + x);
+                        rgb[i] = static_cast<float>(m.r);
+                        rgb[i + 1] = static_cast<float>(m.g);
+                        rgb[i + 2] = static_cast<float>(m.b);
+                    }
+                }
+                const std::string png =
+                    std::filesystem::path(path).replace_extension(".png").string();
+                io::writeSrgbPreview(png, image.width, image.height, rgb, s->exposure);
+            }
             core::logInfo("render: frame ", frame, " -> ", path, ": ", settings.width, "x",
                           settings.height, " at ", settings.spp, " spp in ", image.stats.seconds,
                           " s, ", image.stats.raysPerSecond() / 1e6, " Mrays/s");
