@@ -155,6 +155,28 @@ bool RenderScene::intersect(const Vec3d& o, const Vec3d& d, double tNear, Surfac
     return true;
 }
 
+namespace {
+
+// A point q with normal nl on an area light, chosen with area density
+// `areaPdf` (selection included), seen from p: the solid-angle sample.
+bool areaLightSample(const Vec3d& p, const Vec3d& q, const Vec3d& nl, const Spectrum& emission,
+                     double areaPdf, LightSample& out) {
+    const Vec3d d = q - p;
+    const double r2 = lengthSquared(d);
+    if (!(r2 > 0)) return false;
+    out.distance = std::sqrt(r2);
+    out.wi = d / out.distance;
+    const double cosL = std::abs(dot(nl, out.wi));
+    if (cosL <= 0) return false;
+    out.radiance = emission;
+    out.pdf = areaPdf * r2 / cosL;
+    out.misPdf = out.pdf;
+    out.delta = false;
+    return true;
+}
+
+}  // namespace
+
 bool RenderScene::sampleLight(const Vec3d& p, double u0, double u1, double u2,
                               LightSample& out) const {
     const int n = lightCount();
@@ -219,36 +241,14 @@ bool RenderScene::sampleLight(const Vec3d& p, double u0, double u1, double u2,
             double b0, b1;
             uniformTriangle(uu, u2, b0, b1);
             const Vec3d q = a * b0 + b * b1 + c * (1 - b0 - b1);
-            const Vec3d nl = normalize(cross(b - a, c - a));
-            const Vec3d d = q - p;
-            const double r2 = lengthSquared(d);
-            if (!(r2 > 0)) return false;
-            out.distance = std::sqrt(r2);
-            out.wi = d / out.distance;
-            const double cosL = std::abs(dot(nl, out.wi));
-            if (cosL <= 0) return false;
-            out.radiance = m.emission;
-            out.pdf = select / light.area * r2 / cosL;
-            out.misPdf = out.pdf;
-            out.delta = false;
-            return true;
+            return areaLightSample(p, q, normalize(cross(b - a, c - a)), m.emission,
+                                   select / light.area, out);
         }
         case LightKind::Sphere: {
             const SphereDesc& s = mDesc.spheres[light.index];
             const Vec3d nl = uniformSphere(u1, u2);
-            const Vec3d q = s.centre + nl * s.radius;
-            const Vec3d d = q - p;
-            const double r2 = lengthSquared(d);
-            if (!(r2 > 0)) return false;
-            out.distance = std::sqrt(r2);
-            out.wi = d / out.distance;
-            const double cosL = std::abs(dot(nl, out.wi));
-            if (cosL <= 0) return false;
-            out.radiance = s.emission;
-            out.pdf = select / light.area * r2 / cosL;
-            out.misPdf = out.pdf;
-            out.delta = false;
-            return true;
+            return areaLightSample(p, s.centre + nl * s.radius, nl, s.emission,
+                                   select / light.area, out);
         }
     }
     return false;

@@ -49,6 +49,24 @@ RenderSettings furnaceSettings() {
     return rs;
 }
 
+// A unit sphere of `material` seen from 4 m in a uniform white environment, 16x16 pixels,
+// `samples` spp and as many bounces: the set-up of the energy-conservation furnaces.
+ImageStats sphereInWhiteEnvironment(const Material& material, double fovDegrees, int samples) {
+    SceneDesc desc;
+    desc.materials = {material};
+    desc.spheres.push_back({{0, 0, 0}, 1.0, 0, {}});
+    desc.environment = Spectrum(1);
+    desc.camera.position = {0, 0, 4};
+    desc.camera.lookAt = {0, 0, 0};
+    desc.camera.verticalFovDegrees = fovDegrees;
+    const RenderScene scene(desc);
+    RenderSettings rs = furnaceSettings();
+    rs.width = rs.height = 16;
+    rs.spp = samples;
+    rs.maxDepth = samples;
+    return stats(renderImage(scene, rs));
+}
+
 TEST(Furnace, ClosedDiffuseSphereWithPointLightIsOne) {
     SceneDesc desc = furnaceSphere();
     desc.pointLights.push_back({{0, 0, 0}, Spectrum(kPi)});
@@ -73,19 +91,7 @@ TEST(Furnace, ClosedEmissiveDiffuseSphereIsOne) {
 // exactly the environment's radiance (reflection weight 1; refraction in and out cancels the
 // η² factors), so no pixel may exceed 1 and only paths cut at max depth fall below it.
 TEST(Furnace, IceSphereInWhiteEnvironmentConservesEnergy) {
-    SceneDesc desc;
-    desc.materials = {Material::dielectric(1.31)};
-    desc.spheres.push_back({{0, 0, 0}, 1.0, 0, {}});
-    desc.environment = Spectrum(1);
-    desc.camera.position = {0, 0, 4};
-    desc.camera.lookAt = {0, 0, 0};
-    desc.camera.verticalFovDegrees = 35;
-    const RenderScene scene(desc);
-    RenderSettings rs = furnaceSettings();
-    rs.width = rs.height = 16;
-    rs.spp = 32;
-    rs.maxDepth = 32;
-    const ImageStats s = stats(renderImage(scene, rs));
+    const ImageStats s = sphereInWhiteEnvironment(Material::dielectric(1.31), 35, 32);
     EXPECT_LE(s.maxValue, 1.0 + 1e-12);
     EXPECT_NEAR(s.mean, 1.0, 1e-3);
 }
@@ -159,19 +165,7 @@ namespace {
 // the environment's radiance in expectation: 1.000 ± 0.005 (on the mean of the image).
 TEST(Furnace, SoapFilmSphereInWhiteEnvironmentIsOne) {
     for (double thickness : {0.0, 120e-9, 400e-9, 1100e-9}) {
-        SceneDesc desc;
-        desc.materials = {Material::soapFilm(thickness)};
-        desc.spheres.push_back({{0, 0, 0}, 1.0, 0, {}});
-        desc.environment = Spectrum(1);
-        desc.camera.position = {0, 0, 4};
-        desc.camera.lookAt = {0, 0, 0};
-        desc.camera.verticalFovDegrees = 30;
-        const RenderScene scene(desc);
-        RenderSettings rs = furnaceSettings();
-        rs.width = rs.height = 16;
-        rs.spp = 64;
-        rs.maxDepth = 64;
-        const ImageStats s = stats(renderImage(scene, rs));
+        const ImageStats s = sphereInWhiteEnvironment(Material::soapFilm(thickness), 30, 64);
         EXPECT_NEAR(s.mean, 1.0, 0.005) << "thickness " << thickness << ", s.e. " << s.stdError;
         std::printf("soap-film furnace, d = %.0f nm: mean %.5f, std error %.5f\n",
                     thickness * 1e9, s.mean, s.stdError);
