@@ -1,8 +1,12 @@
 # rime_engine: the simulation core. Depends on nothing heavy (no OpenVDB,
 # Embree, OpenEXR, TBB) so that it builds and runs on the GPU machine.
 file(GLOB RIME_ENGINE_SOURCES CONFIGURE_DEPENDS
-     core/*.cpp spatial/*.cpp scatter/*.cpp)
-set(RIME_ENGINE_XPU_SOURCES spatial/hash_grid.cpp scatter/scatter.cpp)
+     core/*.cpp spatial/*.cpp scatter/*.cpp film/*.cpp dendrite/*.cpp)
+# Launch sites of ParallelFor & co. compile as CUDA under RIME_CUDA. The film
+# and dendrite methods are kernels throughout, so all their sources are.
+file(GLOB RIME_ENGINE_METHOD_SOURCES CONFIGURE_DEPENDS film/*.cpp dendrite/*.cpp)
+set(RIME_ENGINE_XPU_SOURCES spatial/hash_grid.cpp scatter/scatter.cpp
+    ${RIME_ENGINE_METHOD_SOURCES})
 if(RIME_CUDA)
   file(GLOB RIME_ENGINE_CUDA_SOURCES CONFIGURE_DEPENDS core/cuda/*.cu)
   list(APPEND RIME_ENGINE_SOURCES ${RIME_ENGINE_CUDA_SOURCES})
