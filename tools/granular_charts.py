@@ -200,7 +200,28 @@ def convergence(dirs, out_dir):
         print("| %d | %.2f | " % (n, t) + " | ".join(
             "%.2e / %.2e" % (err[k][0], max(err[k][1], err[k][2])) for k in CONVERGENCE_FIELDS)
             + " |")
-    print("observed order log2(e(n) / e(2n - 1)), max norm and midlines:")
+    # The order as the engine's gridConvergence reports it (docs/granular.md): from consecutive
+    # differences of the three finest grids on the coarsest of their node sets, which is unbiased
+    # (errors against the finest grid overstate a second order as 2.32 when h_f = h/4).
+    if len(runs) >= 3:
+        (s0, _, _, g0), (s1, _, _, g1), (s2, _, _, g2) = runs[-3:]
+        n0, n1, n2 = s0["nx"], s1["nx"], s2["nx"]
+        if (n1 - 1) == 2 * (n0 - 1) and (n2 - 1) == 2 * (n1 - 1):
+            mid = (n0 - 1) // 2
+            parts = []
+            for k in CONVERGENCE_FIELDS:
+                d01 = np.abs(g0[k] - g1[k][::2, ::2])
+                d12 = np.abs(g1[k][::2, ::2] - g2[k][::4, ::4])
+                m01 = max(d01[mid, :].max(), d01[:, mid].max())
+                m12 = max(d12[mid, :].max(), d12[:, mid].max())
+                if d01.max() > 0 and d12.max() > 0 and m12 > 0:
+                    parts.append("%s %.3f / %.3f" % (k, np.log2(d01.max() / d12.max()),
+                                                     np.log2(m01 / m12)))
+            print("observed order from consecutive differences %d, %d, %d (as the engine's "
+                  "gridConvergence), max norm / midlines:" % (n0, n1, n2))
+            print("  " + ", ".join(parts))
+    print("observed order log2(e(n) / e(2n - 1)) against the finest grid (biased high for the "
+          "grid next to it), max norm and midlines:")
     for (n0, _, e0), (n1, _, e1) in zip(rows, rows[1:]):
         parts = []
         for k in CONVERGENCE_FIELDS:

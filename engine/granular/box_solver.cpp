@@ -201,9 +201,16 @@ private:
 // Steps are also cut back to stay admissible (u > 0) and finite. The
 // residual is not required to fall: along the relaxation near the
 // isotropic-nematic instability it rises while the free energy falls.
+// Cancellation and progress: BoxProblem::interrupter and BoxProblem::onStep.
+struct StepHooks {
+    const core::Interrupter* interrupter = nullptr;
+    const std::function<void(const char*, int, double, double)>* onStep = nullptr;
+    const char* name = "";
+};
+
 NewtonResult solveNonlinear(const NonlinearSystem& sys, Vec& x, int maxIterations, double rtol,
                             double dtau0, double maxChange, const char* what,
-                            bool countUnstable = false) {
+                            const StepHooks& hooks, bool countUnstable = false) {
     NewtonResult out;
     Vec r(sys.size), rTry(sys.size), dx;
     SpMat jac;
@@ -218,6 +225,7 @@ NewtonResult solveNonlinear(const NonlinearSystem& sys, Vec& x, int maxIteration
     LinearSolver linear;
     int attempts = 0;
     while (rNorm > target) {
+        if (hooks.interrupter) hooks.interrupter->poll();
         if (out.iterations >= maxIterations || attempts >= 4 * maxIterations || dtau < 1e-11) {
             std::ostringstream os;
             os << "granular: " << what << " did not converge in " << out.iterations
@@ -279,6 +287,8 @@ NewtonResult solveNonlinear(const NonlinearSystem& sys, Vec& x, int maxIteration
         out.assemblySeconds += secondsSince(t0);
         rNorm = norm(r);
         out.history.push_back(rNorm);
+        if (hooks.onStep && *hooks.onStep)
+            (*hooks.onStep)(hooks.name, out.iterations, rNorm, target);
     }
     if (countUnstable) {
         // Stability of the state reached: the relaxation M dx/dτ = r is
@@ -448,7 +458,8 @@ BoxSolution solveBox(const BoxProblem& pr) {
     // T^{1/2} by 1 per step only guards Newton's first steps.
     Vec u = Vec::Constant(n, 0.5);
     const NewtonResult resT = solveNonlinear(sysT, u, pr.maxIterations, pr.tolerance,
-                                             pr.initialPseudoTimeStep, 1.0, "temperature (2.14)");
+                                             pr.initialPseudoTimeStep, 1.0, "temperature (2.14)",
+                                             StepHooks{pr.interrupter, &pr.onStep, "temperature"});
 
     BoxSolution s;
     s.nx = g.nx;
@@ -656,7 +667,8 @@ BoxSolution solveBox(const BoxProblem& pr) {
             if (slot[k] >= 0) qv[slot[k]] = qFull[k];
         const NewtonResult resQ =
             solveNonlinear(sysQ, qv, pr.maxIterations, pr.tolerance, pr.initialPseudoTimeStep,
-                           pr.maxChangePerStep, "orientation (2.13)", true);
+                           pr.maxChangePerStep, "orientation (2.13)",
+                           StepHooks{pr.interrupter, &pr.onStep, "orientation"}, true);
         scatter(qv);
         s.iterationsQ = resQ.iterations;
         s.residualHistoryQ = resQ.history;

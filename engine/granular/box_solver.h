@@ -11,11 +11,13 @@
 // the coupled Jacobian is block-triangular and this is the same Newton.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "granular/constants.h"
 
 namespace rime::granular {
@@ -56,6 +58,13 @@ struct BoxProblem {
     double seedOrder = 0.05;  // S0 of a non-isotropic start
     // Replaces the derived epsilon, for studies of the (2.15) reading only.
     std::optional<double> epsilonOverride;
+    // Polled once per pseudo-time step (a step is the unit of work); when
+    // interrupted the solve throws rime::Cancelled. Null: not cancellable.
+    const core::Interrupter* interrupter = nullptr;
+    // Called after every accepted step, for progress: which solve ("temperature"
+    // or "orientation"), the step count, the residual and the target it must
+    // fall below.
+    std::function<void(const char* solve, int step, double residual, double target)> onStep;
 };
 
 // Node (i, j) is at x = i lx/(nx-1), y = j ly/(ny-1); arrays are j*nx + i.

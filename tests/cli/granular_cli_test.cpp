@@ -276,4 +276,36 @@ TEST(GranularCli, ExistingDirectoryKeepsOtherFiles) {
     EXPECT_TRUE(fs::exists(out / "fields.vdb"));
 }
 
+TEST(GranularCli, BranchesListsEveryStateWithFreeEnergy) {
+    // r_g = +3/5 at 31²: the default z core and the y core (a saddle in the full Q).
+    const fs::path work = scratch("branches");
+    const Result r = run("granular scenes/granular/prolate_3_5.toml --branches -o '" +
+                             (work / "out").string() +
+                             "' --set granular.nx=31 --set granular.ny=31",
+                         work);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string text = slurp(work / "out" / "summary.json");
+    const auto m = jsonFields(text);
+    EXPECT_EQ(m.at("unstable_modes"), "0");
+    const std::regex branch(
+        "\\{\"starts\": \\[([^\\]]*)\\], \"default\": (true|false), \"free_energy\": ([-0-9.e+]+), "
+        "\"unstable_modes\": (-?[0-9]+), \"S_center\": [-0-9.e+]+, \"director_center\": "
+        "\\[([-0-9.e+]+), ([-0-9.e+]+), ([-0-9.e+]+)\\]\\}");
+    std::vector<std::smatch> found;
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), branch);
+         it != std::sregex_iterator(); ++it)
+        found.push_back(*it);
+    ASSERT_EQ(found.size(), 2u) << text;
+    EXPECT_EQ(found[0][2], "true");
+    EXPECT_NE(found[0][1].str().find("\"isotropic\""), std::string::npos);
+    EXPECT_EQ(found[0][4], "0");
+    EXPECT_EQ(std::stod(found[0][7]), 1.0);  // z core
+    EXPECT_EQ(found[1][2], "false");
+    EXPECT_NE(found[1][1].str().find("\"y:0.5\""), std::string::npos);
+    EXPECT_GT(std::stoi(found[1][4]), 0);
+    EXPECT_EQ(std::stod(found[1][6]), 1.0);  // y core
+    EXPECT_GT(std::stod(found[1][3]), std::stod(found[0][3]));
+    EXPECT_NE(r.err.find("2 distinct state(s) from 7 starts"), std::string::npos) << r.err;
+}
+
 }  // namespace

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -22,7 +23,9 @@
 #include "core/interrupt.h"
 #include "core/log.h"
 #include "exit_codes.h"
+#include "core/progress.h"
 #include "granular/box_solver.h"
+#include "granular/branches.h"
 #include "io/vdb.h"
 #include "options.h"
 #include "rime/version.h"
@@ -313,8 +316,37 @@ std::string jsonArray(const std::vector<double>& v) {
     return out + "]";
 }
 
+// The survey's branches as a JSON array; the first is the default (the isotropic start's).
+std::string branchesJson(const granular::BranchSurvey& survey) {
+    std::ostringstream os;
+    os << "[";
+    for (size_t k = 0; k < survey.branches.size(); ++k) {
+        const auto& b = survey.branches[k];
+        const BoxSolution& s = b.solution;
+        const double xm = 0.5 * s.lx, ym = 0.5 * s.ly;
+        const core::Vec3f d =
+            director(sampleAt(s, s.Qxx, xm, ym), sampleAt(s, s.Qyy, xm, ym),
+                     sampleAt(s, s.Qzz, xm, ym), sampleAt(s, s.Qxy, xm, ym),
+                     sampleAt(s, s.Qxz, xm, ym), sampleAt(s, s.Qyz, xm, ym));
+        os << (k ? ",\n    " : "\n    ") << "{\"starts\": [";
+        for (size_t i = 0; i < b.starts.size(); ++i)
+            os << (i ? ", " : "") << jsonString(b.starts[i]);
+        os << "], \"default\": " << (k == 0 ? "true" : "false")
+           << ", \"free_energy\": " << formatNumber(s.freeEnergy)
+           << ", \"unstable_modes\": " << s.unstableModes
+           << ", \"S_center\": " << formatNumber(sampleAt(s, s.S, xm, ym))
+           << ", \"director_center\": [" << formatNumber(d.x) << ", " << formatNumber(d.y) << ", "
+           << formatNumber(d.z) << "]}";
+    }
+    for (const auto& [start, why] : survey.failures)
+        os << ",\n    {\"starts\": [" << jsonString(start) << "], \"converged\": false, \"error\": "
+           << jsonString(why) << "}";
+    os << (survey.branches.empty() ? "]" : "\n  ]");
+    return os.str();
+}
+
 std::string summaryJson(const scene::Scene& sc, const BoxProblem& pr, const BoxSolution& s,
-                        double seconds) {
+                        double seconds, const granular::BranchSurvey* survey) {
     const auto& c = s.constants;
     const auto [minNu, maxNu] = std::minmax_element(s.nu.begin(), s.nu.end());
     const double xm = 0.5 * s.lx, ym = 0.5 * s.ly;
@@ -355,6 +387,8 @@ std::string summaryJson(const scene::Scene& sc, const BoxProblem& pr, const BoxS
     kv("ly", formatNumber(s.ly));
     kv("solve_time_s", formatNumber(seconds));
     kv("free_energy", formatNumber(s.freeEnergy));
+    kv("unstable_modes", std::to_string(s.unstableModes));
+    if (survey) kv("branches", branchesJson(*survey));
     kv("T_center", formatNumber(sampleAt(s, s.T, xm, ym)));
     kv("T_vibrating_wall_mid", formatNumber(sampleAt(s, s.T, xm, 0.0)));
     kv("T_static_wall_mid", formatNumber(sampleAt(s, s.T, 0.0, ym)));
@@ -411,10 +445,15 @@ Runner addGranularCommand(CLI::App& root) {
         CommonOptions common;
         std::string scene;
         std::string output;
+        bool branches = false;
     };
     auto s = std::make_shared<State>();
     cmd->add_option("scene", s->scene, "Scene file (.toml)")->required();
     cmd->add_option("-o,--output", s->output, "Output directory")->required();
+    cmd->add_flag("--branches", s->branches,
+                  "Also solve from weak and strong seeds along x, y and z and report every "
+                  "distinct state reached (free energy, stability) in summary.json; the outputs "
+                  "stay those of the isotropic start");
     addCommonOptions(*cmd, s->common);
 
     return [s]() -> int {
@@ -422,7 +461,7 @@ Runner addGranularCommand(CLI::App& root) {
         auto loaded = loadSceneForCommand(s->scene, s->common);
         if (!loaded) return kExitBadInput;
         const scene::Scene& sc = *loaded;
-        const BoxProblem problem = problemFromScene(sc);
+        BoxProblem problem = problemFromScene(sc);
         // The schema admits φ in [-1, 1] (the model's range); the solver only φ = 0 so far.
         if (problem.varphi != 0.0)
             throw InputError(sceneValueError(sc, "granular.varphi",
@@ -441,10 +480,44 @@ Runner addGranularCommand(CLI::App& root) {
                       problem.pressure ? "given (" + formatNumber(*problem.pressure) + ")"
                                        : "solved for <nu> = " + formatNumber(problem.nuBar),
                       "; solving...");
+        // Progress in decades of residual reduction: the step count is not known ahead, but
+        // every solve must take its residual down by a known factor.
+        const core::Interrupter interrupter;
+        problem.interrupter = &interrupter;
+        std::unique_ptr<core::ProgressReporter> progress;
+        std::string progressSolve;
+        double firstResidual = 0, bestDecades = 0;
+        problem.onStep = [&](const char* solve, int, double residual, double target) {
+            if (progressSolve != solve) {
+                if (progress) progress->finish();
+                progressSolve = solve;
+                firstResidual = residual;
+                bestDecades = 0;
+                const double decades = std::log10(std::max(residual / target, 10.0));
+                progress = std::make_unique<core::ProgressReporter>(
+                    "granular " + progressSolve, static_cast<int64_t>(std::ceil(decades)),
+                    "decades");
+            }
+            const double decades = std::floor(std::log10(firstResidual / residual));
+            if (decades > bestDecades) {
+                progress->update(static_cast<int64_t>(decades - bestDecades));
+                bestDecades = decades;
+            }
+        };
         const auto start = std::chrono::steady_clock::now();
         BoxSolution solution;
+        std::optional<granular::BranchSurvey> survey;
         try {
-            solution = granular::solveBox(problem);
+            if (s->branches && problem.grain.shapeFactor != 0.0) {
+                survey = granular::surveyBranches(problem, granular::defaultBranchStarts());
+                solution = survey->branches.front().solution;
+            } else {
+                if (s->branches)
+                    core::logWarning("granular: --branches: spheres have no orientation field; "
+                                     "solving once");
+                solution = granular::solveBox(problem);
+            }
+            if (progress) progress->finish();
         } catch (const granular::ConvergenceError& e) {
             // Reported here rather than in main() so the message says that nothing was written.
             std::fprintf(stderr, "rime: error: %s\nrime: error: nothing was written to %s\n",
@@ -453,6 +526,18 @@ Runner addGranularCommand(CLI::App& root) {
         }
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        if (survey) {
+            core::logInfo("granular: ", survey->branches.size(), " distinct state(s) from ",
+                          granular::defaultBranchStarts().size(), " starts:");
+            for (const auto& b : survey->branches) {
+                std::string starts;
+                for (const auto& st : b.starts) starts += (starts.empty() ? "" : ", ") + st;
+                core::logInfo("  free energy ", formatNumber(b.solution.freeEnergy), ", ",
+                              b.solution.unstableModes, " unstable mode(s), from ", starts);
+            }
+            for (const auto& [st, why] : survey->failures)
+                core::logWarning("  start ", st, " did not converge: ", why);
+        }
         core::logInfo("granular: solved in ", formatNumber(seconds), " s (",
                       solution.iterationsT, " T + ", solution.iterationsQ,
                       " Q iterations), p = ", formatNumber(solution.pressure),
@@ -469,7 +554,7 @@ Runner addGranularCommand(CLI::App& root) {
         meta["granular_shape_factor"] = problem.grain.shapeFactor;
         meta["granular_pressure"] = solution.pressure;
         writeOutputs(s->output,
-                     {{"summary.json", summaryJson(sc, problem, solution, seconds)},
+                     {{"summary.json", summaryJson(sc, problem, solution, seconds, survey ? &*survey : nullptr)},
                       {"profile_x.csv", profileCsv(solution, true)},
                       {"profile_y.csv", profileCsv(solution, false)},
                       {"fields.csv", fieldsCsv(solution, dirs)}},

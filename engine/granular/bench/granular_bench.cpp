@@ -24,18 +24,23 @@ BoxProblem prolateThreeFifths(int n, bool diagonalOnly) {
 
 void BM_GranularBoxSolve(benchmark::State& state, bool diagonalOnly) {
     const BoxProblem problem = prolateThreeFifths(static_cast<int>(state.range(0)), diagonalOnly);
-    double assembly = 0, linear = 0, total = 0, factorizations = 0;
+    double assembly = 0, linear = 0, total = 0, factorizations = 0, steps = 0;
     for (auto _ : state) {
         const auto s = rime::granular::solveBox(problem);
         assembly += s.assemblySeconds;
         linear += s.linearSolveSeconds;
         total += s.solveSeconds;
         factorizations += s.factorizations;
+        steps += s.iterationsT + s.iterationsQ;
     }
     const double n = static_cast<double>(state.iterations());
     state.counters["assembly_share"] = total > 0 ? assembly / total : 0;
     state.counters["linear_share"] = total > 0 ? linear / total : 0;
     state.counters["factorizations"] = factorizations / n;
+    // Steps that do not grow with the grid make the solve's time grow like one factorisation's:
+    // linear_s_per_factorization (linear-solve time over factorisations) shows that growth.
+    state.counters["steps"] = steps / n;
+    state.counters["linear_s_per_factorization"] = factorizations > 0 ? linear / factorizations : 0;
     state.counters["nodes"] = static_cast<double>(state.range(0) * state.range(0));
 }
 
@@ -43,7 +48,15 @@ void grids(benchmark::internal::Benchmark* b) {
     b->ArgName("n")->Arg(41)->Arg(81)->Arg(161)->Unit(benchmark::kMillisecond);
 }
 
+// 321² takes about a minute per solve on two cores: one iteration, so the table still reaches
+// the largest grid of the issue without repeating it.
+void largestGrid(benchmark::internal::Benchmark* b) {
+    b->ArgName("n")->Arg(321)->Iterations(1)->Unit(benchmark::kMillisecond);
+}
+
 BENCHMARK_CAPTURE(BM_GranularBoxSolve, full_q, false)->Apply(grids);
 BENCHMARK_CAPTURE(BM_GranularBoxSolve, diagonal_q, true)->Apply(grids);
+BENCHMARK_CAPTURE(BM_GranularBoxSolve, full_q, false)->Apply(largestGrid);
+BENCHMARK_CAPTURE(BM_GranularBoxSolve, diagonal_q, true)->Apply(largestGrid);
 
 }  // namespace
