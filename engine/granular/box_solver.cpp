@@ -358,6 +358,39 @@ Mat3 jump(const Mat3& q, const Eigen::Vector3d& n, bool oblate) {
     return q - pqp + 0.5 * pqp.trace() * p - 0.5 * p + id / 3.0;
 }
 
+// The mixed part of (2.14)'s ∇·[(I + φQ)∇u]: the off-diagonal diffusivity φQ_xy. It is added
+// as minus the gradient of the cell energy φ Q_xy ∂_x u ∂_y u h_x h_y over the grid's cells, with
+// cell gradients from the four corners and Q_xy their mean, so the Jacobian stays symmetric
+// (the T solve factorises it as LDLᵀ) and, with the 5-point diagonal part, the whole operator
+// is minus the gradient of ½∫∇u·(I + φQ)∇u: consistent, second order. Q_xz and Q_yz do not
+// enter: nothing varies along z.
+void addCrossDiffusion(const Grid& g, const Vec& qFull, double phi, const Vec& u, Vec& r,
+                       Triplets* t) {
+    for (int j = 0; j + 1 < g.ny; ++j)
+        for (int i = 0; i + 1 < g.nx; ++i) {
+            const int c[4] = {g.id(i, j), g.id(i + 1, j), g.id(i, j + 1), g.id(i + 1, j + 1)};
+            double qxy = 0;
+            for (int k : c) qxy += 0.25 * qFull[kQ * k + 2];
+            const double w = phi * qxy * g.hx * g.hy;
+            if (w == 0.0) continue;
+            // ∂_x u and ∂_y u of the cell as linear forms in the corner values.
+            const double gxw[4] = {-0.5 / g.hx, 0.5 / g.hx, -0.5 / g.hx, 0.5 / g.hx};
+            const double gyw[4] = {-0.5 / g.hy, -0.5 / g.hy, 0.5 / g.hy, 0.5 / g.hy};
+            double gx = 0, gy = 0;
+            for (int a = 0; a < 4; ++a) {
+                gx += gxw[a] * u[c[a]];
+                gy += gyw[a] * u[c[a]];
+            }
+            for (int a = 0; a < 4; ++a) {
+                r[c[a]] -= w * (gxw[a] * gy + gx * gyw[a]);
+                if (!t) continue;
+                for (int b = 0; b < 4; ++b)
+                    if (c[b] <= c[a])
+                        t->emplace_back(c[a], c[b], -w * (gxw[a] * gyw[b] + gxw[b] * gyw[a]));
+            }
+        }
+}
+
 }  // namespace
 
 double BoxSolution::meanNu() const {
@@ -389,8 +422,9 @@ BoxSolution solveBox(const BoxProblem& pr) {
     if (!(pr.lx > 0.0 && pr.ly > 0.0)) fail("box lengths l_x and l_y must be positive");
     if (!(pr.delta > 0.0)) fail("delta must be positive");
     if (!(pr.gamma > 0.0)) fail("gamma must be positive");
-    if (pr.varphi != 0.0)
-        fail("anisotropic diffusivity (varphi != 0) is not supported yet; the paper uses 0");
+    // |φ| ≤ 1 keeps I + φQ positive definite for any admissible Q (eigenvalues in
+    // [-1/3, 2/3]): the diffusion stays elliptic.
+    if (!(std::abs(pr.varphi) <= 1.0)) fail("varphi must lie in [-1, 1]");
     if (pr.pressure && !(*pr.pressure > 0.0)) fail("pressure must be positive");
     if (!(pr.initialPseudoTimeStep > 0.0)) fail("initial pseudo-time step must be positive");
     if (!(pr.maxChangePerStep > 0.0)) fail("maximum change per pseudo-time step must be positive");
@@ -406,6 +440,10 @@ BoxSolution solveBox(const BoxProblem& pr) {
     // Inward normal flux at a wall node: u/β - I/(ζ u), with I = (λω)² = 1
     // on the vibrating walls (normal to y) and 0 on the static ones. Rows are
     // multiplied by the control volume, which makes the Jacobian symmetric.
+    // The full Q at every node (kQ per node), read by the T residual when φ ≠ 0 and set up
+    // with the orientation solve below.
+    Vec qFull = Vec::Zero(kQ * n);
+    const double phi = pr.varphi;
     NonlinearSystem sysT;
     sysT.size = n;
     sysT.volume.resize(n);
@@ -426,17 +464,21 @@ BoxSolution solveBox(const BoxProblem& pr) {
                 const int k = g.id(i, j);
                 const double wx = g.wx(i), wy = g.wy(j), vol = wx * wy;
                 double res = -u[k] * invEps2 * vol, diag = -invEps2 * vol;
-                // A face of length `across` at distance h: flux across/h (u_n - u).
-                auto face = [&](int kn, double h, double across) {
-                    const double c = across / h;
+                // A face of length `across` at distance h: flux across/h D (u_n - u), D the
+                // face's normal diffusivity 1 + φ Q_nn of (2.14) (Q_xx on x-faces, Q_yy on
+                // y-faces, averaged over the face's two nodes).
+                auto face = [&](int kn, double h, double across, int component) {
+                    const double dn =
+                        1.0 + phi * 0.5 * (qFull[kQ * k + component] + qFull[kQ * kn + component]);
+                    const double c = across / h * dn;
                     res += c * (u[kn] - u[k]);
                     diag -= c;
                     if (jac && kn < k) t.emplace_back(k, kn, c);
                 };
-                if (i > 0) face(g.id(i - 1, j), g.hx, wy);
-                if (i < g.nx - 1) face(g.id(i + 1, j), g.hx, wy);
-                if (j > 0) face(g.id(i, j - 1), g.hy, wx);
-                if (j < g.ny - 1) face(g.id(i, j + 1), g.hy, wx);
+                if (i > 0) face(g.id(i - 1, j), g.hx, wy, 0);
+                if (i < g.nx - 1) face(g.id(i + 1, j), g.hx, wy, 0);
+                if (j > 0) face(g.id(i, j - 1), g.hy, wx, 1);
+                if (j < g.ny - 1) face(g.id(i, j + 1), g.hy, wx, 1);
                 auto wall = [&](double input, double across) {
                     res -= (u[k] * invBeta - input * invZeta / u[k]) * across;
                     diag -= (invBeta + input * invZeta / (u[k] * u[k])) * across;
@@ -447,6 +489,7 @@ BoxSolution solveBox(const BoxProblem& pr) {
                 if (jac) t.emplace_back(k, k, diag);
             }
         }
+        if (phi != 0.0) addCrossDiffusion(g, qFull, phi, u, r, jac ? &t : nullptr);
         if (jac) {
             jac->resize(n, n);
             jac->setFromTriplets(t.begin(), t.end());
@@ -457,39 +500,43 @@ BoxSolution solveBox(const BoxProblem& pr) {
     // one solution, so its continuation need not be faithful: a change of
     // T^{1/2} by 1 per step only guards Newton's first steps.
     Vec u = Vec::Constant(n, 0.5);
-    const NewtonResult resT = solveNonlinear(sysT, u, pr.maxIterations, pr.tolerance,
-                                             pr.initialPseudoTimeStep, 1.0, "temperature (2.14)",
-                                             StepHooks{pr.interrupter, &pr.onStep, "temperature"});
-
     BoxSolution s;
     s.nx = g.nx;
     s.ny = g.ny;
     s.lx = pr.lx;
     s.ly = pr.ly;
     s.constants = dc;
-    s.iterationsT = resT.iterations;
-    s.residualHistoryT = resT.history;
-    s.assemblySeconds = resT.assemblySeconds;
-    s.linearSolveSeconds = resT.linearSeconds;
-    s.factorizations = resT.factorizations;
     s.T.resize(n);
-    for (int k = 0; k < n; ++k) s.T[k] = u[k] * u[k];
-
-    // ---- p: (2.17) is linear in p/T, so <ν> = ν̄ gives p = CS(ν̄)/<1/T>.
-    if (pr.pressure) {
-        s.pressure = *pr.pressure;
-    } else {
-        double sum = 0.0, area = 0.0;
-        for (int j = 0; j < g.ny; ++j)
-            for (int i = 0; i < g.nx; ++i) {
-                const double w = g.wx(i) * g.wy(j);
-                sum += w / s.T[g.id(i, j)];
-                area += w;
-            }
-        s.pressure = carnahanStarling(pr.nuBar) / (sum / area);
-    }
     s.nu.resize(n);
-    for (int k = 0; k < n; ++k) s.nu[k] = volumeFraction(pr.nuBar, s.pressure / s.T[k]);
+    // T^{1/2} from the current u (and, for φ ≠ 0, the current Q), then p and ν.
+    auto solveTemperature = [&] {
+        const NewtonResult resT =
+            solveNonlinear(sysT, u, pr.maxIterations, pr.tolerance, pr.initialPseudoTimeStep,
+                           1.0, "temperature (2.14)",
+                           StepHooks{pr.interrupter, &pr.onStep, "temperature"});
+        s.iterationsT += resT.iterations;
+        s.residualHistoryT.insert(s.residualHistoryT.end(), resT.history.begin(),
+                                  resT.history.end());
+        s.assemblySeconds += resT.assemblySeconds;
+        s.linearSolveSeconds += resT.linearSeconds;
+        s.factorizations += resT.factorizations;
+        for (int k = 0; k < n; ++k) s.T[k] = u[k] * u[k];
+
+        // ---- p: (2.17) is linear in p/T, so <ν> = ν̄ gives p = CS(ν̄)/<1/T>.
+        if (pr.pressure) {
+            s.pressure = *pr.pressure;
+        } else {
+            double sum = 0.0, area = 0.0;
+            for (int j = 0; j < g.ny; ++j)
+                for (int i = 0; i < g.nx; ++i) {
+                    const double w = g.wx(i) * g.wy(j);
+                    sum += w / s.T[g.id(i, j)];
+                    area += w;
+                }
+            s.pressure = carnahanStarling(pr.nuBar) / (sum / area);
+        }
+        for (int k = 0; k < n; ++k) s.nu[k] = volumeFraction(pr.nuBar, s.pressure / s.T[k]);
+    };
 
     // ---- Q: (2.13) with (2.23) on the vibrating walls; zero jump (strong
     // anchoring) on the static walls, see docs/granular.md.
@@ -522,9 +569,8 @@ BoxSolution solveBox(const BoxProblem& pr) {
         for (int i = 0; i < g.nx; ++i)
             for (int c = 0; c < kQ; ++c)
                 if (!fixedComponent(i, c)) slot[kQ * g.id(i, j) + c] = nq++;
-    // The full Q, fixed components at their anchored values (a zero jump on
+    // The full Q (declared above), fixed components at their anchored values (a zero jump on
     // a static wall), the rest from the start below.
-    Vec qFull = Vec::Zero(kQ * n);
     if (pr.initialAlignment != InitialAlignment::Isotropic) {
         const int axis = pr.initialAlignment == InitialAlignment::X   ? 0
                          : pr.initialAlignment == InitialAlignment::Y ? 1
@@ -555,11 +601,15 @@ BoxSolution solveBox(const BoxProblem& pr) {
         for (int k = 0; k < kQ * n; ++k)
             if (slot[k] >= 0) qFull[k] = x[slot[k]];
     };
+    // T first: with φ = 0 it does not depend on Q (the coupled Jacobian is block-triangular);
+    // with φ ≠ 0 it sees the starting Q, and the loop below couples the two.
+    solveTemperature();
+
     NonlinearSystem sysQ;
     sysQ.size = nq;
     sysQ.volume.resize(nq);
     sysQ.mass.resize(nq, nq);
-    {
+    auto buildQMass = [&] {
         // The relaxation (2.2) with zero mean flow: dQ/dt = Γ H with
         // Γ ∝ 1/(ν T^{1/2}) and H ∝ ν T (...), i.e. T^{1/2} dQ/dt = R in the
         // units of (2.13): mobility T^{-1/2}, in gradient form P T^{1/2} vol.
@@ -580,7 +630,8 @@ BoxSolution solveBox(const BoxProblem& pr) {
                 }
             }
         sysQ.mass.setFromTriplets(t.begin(), t.end());
-    }
+    };
+    buildQMass();
     sysQ.evaluate = [&](const Vec& x, Vec& r, SpMat* jac) {
         scatter(x);
         Triplets t;
@@ -665,17 +716,45 @@ BoxSolution solveBox(const BoxProblem& pr) {
         Vec qv(nq);
         for (int k = 0; k < kQ * n; ++k)
             if (slot[k] >= 0) qv[slot[k]] = qFull[k];
-        const NewtonResult resQ =
-            solveNonlinear(sysQ, qv, pr.maxIterations, pr.tolerance, pr.initialPseudoTimeStep,
-                           pr.maxChangePerStep, "orientation (2.13)",
-                           StepHooks{pr.interrupter, &pr.onStep, "orientation"}, true);
-        scatter(qv);
-        s.iterationsQ = resQ.iterations;
-        s.residualHistoryQ = resQ.history;
-        s.assemblySeconds += resQ.assemblySeconds;
-        s.linearSolveSeconds += resQ.linearSeconds;
-        s.factorizations += resQ.factorizations;
-        s.unstableModes = resQ.unstableModes;
+        auto solveOrientation = [&] {
+            const NewtonResult resQ = solveNonlinear(
+                sysQ, qv, pr.maxIterations, pr.tolerance, pr.initialPseudoTimeStep,
+                pr.maxChangePerStep, "orientation (2.13)",
+                StepHooks{pr.interrupter, &pr.onStep, "orientation"}, true);
+            scatter(qv);
+            s.iterationsQ += resQ.iterations;
+            s.residualHistoryQ.insert(s.residualHistoryQ.end(), resQ.history.begin(),
+                                      resQ.history.end());
+            s.assemblySeconds += resQ.assemblySeconds;
+            s.linearSolveSeconds += resQ.linearSeconds;
+            s.factorizations += resQ.factorizations;
+            s.unstableModes = resQ.unstableModes;
+        };
+        solveOrientation();
+        if (phi != 0.0) {
+            // φ ≠ 0 couples T to Q through (2.14). Block Gauss-Seidel: T with Q fixed, then Q
+            // with T (and so p and ν) fixed, until the orientation residual at the latest T
+            // is within the tolerance, i.e. both equations hold at once. T depends on Q only
+            // through φQ, weakly (section 2: "no discernible influence"), so few sweeps do.
+            Vec r(nq);
+            for (int sweep = 1;; ++sweep) {
+                solveTemperature();
+                buildQMass();
+                sysQ.evaluate(qv, r, nullptr);
+                const double rNorm = (r.array() / sysQ.volume.array()).abs().maxCoeff();
+                const double target = pr.tolerance * std::max(1.0, s.residualHistoryQ.front());
+                s.couplingSweeps = sweep;
+                if (rNorm <= target) break;
+                if (sweep == 50) {
+                    std::ostringstream os;
+                    os << "granular: the T-Q coupling (varphi = " << phi
+                       << ") did not converge in 50 sweeps (orientation residual " << rNorm
+                       << ", target " << target << ")";
+                    throw ConvergenceError(os.str(), s.residualHistoryQ);
+                }
+                solveOrientation();
+            }
+        }
     }
     if (sphere) qFull.setZero();
     const Vec& qv = qFull;

@@ -8,7 +8,9 @@
 //
 // With the paper's φ = 0, (2.14) does not involve Q, so T is solved first
 // (its own Newton), then p (closed form for ⟨ν⟩ = ν̄), then Q with T fixed:
-// the coupled Jacobian is block-triangular and this is the same Newton.
+// the coupled Jacobian is block-triangular and this is the same Newton. With
+// φ ≠ 0 these solves are repeated in turn (block Gauss-Seidel) until both
+// equations hold together.
 #pragma once
 
 #include <functional>
@@ -34,7 +36,7 @@ struct BoxProblem {
     double cOverAlpha = 0.0;      // c~/α~
     double delta = 0.3;           // δ, d_v
     double gamma = 0.1;           // γ, d_v
-    double varphi = 0.0;          // φ of (2.12); only 0 is supported so far
+    double varphi = 0.0;          // φ of (2.12), in [-1, 1]; the paper's box uses 0
     double nuBar = 0.4;           // mean volume fraction
     std::optional<double> pressure;  // given p, or solved so that <ν> = ν̄
     int maxIterations = 200;      // per Newton solve
@@ -82,7 +84,8 @@ struct BoxSolution {
     // plus that of δ² T_w²/(2γ) |[[Q]]|² along the vibrating walls, up to a
     // positive factor. It ranks coexisting solutions (lower is preferred).
     double freeEnergy = 0.0;
-    int iterationsT = 0, iterationsQ = 0;
+    int iterationsT = 0, iterationsQ = 0;  // summed over the coupling sweeps
+    int couplingSweeps = 0;  // φ ≠ 0: T-then-Q sweeps until both hold (0 when φ = 0)
     std::vector<double> residualHistoryT, residualHistoryQ;
     // Where the time went (wall clock, s): building residuals and Jacobians,
     // and ordering, factorising and solving the linear systems.

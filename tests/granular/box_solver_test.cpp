@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "core/error.h"
@@ -254,7 +255,7 @@ TEST(GranularBox, BadInputIsAnInputError) {
     p.nx = 4;
     expectMessage(p, "grid too small");
     p = paperProblem(0.6, 21);
-    p.varphi = 0.5;
+    p.varphi = -1.25;  // outside [-1, 1]: I + φQ may lose ellipticity
     expectMessage(p, "varphi");
     p = paperProblem(0.6, 21);
     p.nuBar = 0.7;
@@ -264,6 +265,68 @@ TEST(GranularBox, BadInputIsAnInputError) {
     p = paperProblem(0.6, 21);
     p.grain.wallRestitution = 0.0;
     expectMessage(p, "e_w");
+}
+
+
+// Interior residual of (2.14) with D = I + φQ (Q diagonal here) from a solution's nodal
+// fields, by plain central differences: independent of the solver's finite volumes.
+double anisotropicTemperatureResidual(const BoxSolution& s, double phi) {
+    const double hx = s.lx / (s.nx - 1), hy = s.ly / (s.ny - 1);
+    const double eps2 = s.constants.epsilon * s.constants.epsilon;
+    double worst = 0;
+    auto u = [&](int i, int j) { return std::sqrt(s.T[s.index(i, j)]); };
+    for (int j = 2; j < s.ny - 2; ++j)
+        for (int i = 2; i < s.nx - 2; ++i) {
+            auto dx = [&](int a, int b) {  // D_xx at the face between nodes (a, j) and (b, j)
+                return 1 + phi * 0.5 * (s.Qxx[s.index(a, j)] + s.Qxx[s.index(b, j)]);
+            };
+            auto dy = [&](int a, int b) {
+                return 1 + phi * 0.5 * (s.Qyy[s.index(i, a)] + s.Qyy[s.index(i, b)]);
+            };
+            const double div = (dx(i, i + 1) * (u(i + 1, j) - u(i, j)) -
+                                dx(i - 1, i) * (u(i, j) - u(i - 1, j))) / (hx * hx) +
+                               (dy(j, j + 1) * (u(i, j + 1) - u(i, j)) -
+                                dy(j - 1, j) * (u(i, j) - u(i, j - 1))) / (hy * hy);
+            worst = std::max(worst, std::abs(eps2 * div - u(i, j)) / u(i, j));
+        }
+    return worst;
+}
+
+TEST(GranularBox, AnisotropicDiffusivityCouplesTemperatureToOrder) {
+    // φ ≠ 0 in (2.14): T and Q are solved in turn until both hold. r_g = +3/5, 41², given p.
+    BoxProblem p = paperProblem(0.6, 41);
+    p.pressure = 0.18;
+    const BoxSolution s0 = solveBox(p);
+    p.varphi = 0.5;
+    const BoxSolution plus = solveBox(p);
+    p.varphi = -0.5;
+    const BoxSolution minus = solveBox(p);
+    EXPECT_EQ(s0.couplingSweeps, 0);
+    EXPECT_GE(plus.couplingSweeps, 1);
+    EXPECT_LE(plus.couplingSweeps, 10);
+    // The coupled solution satisfies the anisotropic equation to round-off (the check uses the
+    // same interior stencil); the φ = 0 solution does not.
+    const double own = anisotropicTemperatureResidual(plus, 0.5);
+    const double wrong = anisotropicTemperatureResidual(s0, 0.5);
+    EXPECT_LT(own, 1e-6);
+    EXPECT_GT(wrong, 1e-2);
+    // In the z-aligned core Q_yy ≈ -S/3 < 0, so φ > 0 lowers the diffusivity along y, the
+    // direction in which the vibrating walls feed the core: the core cools; φ < 0 warms it.
+    const int c = s0.index(20, 20);
+    const double up = plus.T[c] / s0.T[c] - 1, down = minus.T[c] / s0.T[c] - 1;
+    EXPECT_LT(up, -0.01);
+    EXPECT_GT(down, 0.01);
+    EXPECT_LT(std::abs(up), 0.3);
+    EXPECT_LT(std::abs(down), 0.3);
+    std::printf("phi = +-0.5: T_center %+.2f%% / %+.2f%%, sweeps %d; residual own %.3g, phi=0 "
+                "solution in the phi=0.5 equation %.3g\n",
+                100 * up, 100 * down, plus.couplingSweeps, own, wrong);
+}
+
+TEST(GranularBox, VarphiOutsideItsRangeIsAnInputError) {
+    BoxProblem p = paperProblem(0.6, 11);
+    p.varphi = 1.5;
+    EXPECT_THROW(solveBox(p), rime::InputError);
 }
 
 }  // namespace

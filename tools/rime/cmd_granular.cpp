@@ -376,6 +376,7 @@ std::string summaryJson(const scene::Scene& sc, const BoxProblem& pr, const BoxS
     kv("newton_iterations", std::to_string(s.iterationsT + s.iterationsQ));
     kv("newton_iterations_T", std::to_string(s.iterationsT));
     kv("newton_iterations_Q", std::to_string(s.iterationsQ));
+    kv("coupling_sweeps", std::to_string(s.couplingSweeps));
     kv("final_residual", formatNumber(s.residualHistoryQ.empty() ? finalT : finalQ));
     kv("final_residual_T", formatNumber(finalT));
     kv("final_residual_Q", formatNumber(finalQ));
@@ -462,10 +463,6 @@ Runner addGranularCommand(CLI::App& root) {
         if (!loaded) return kExitBadInput;
         const scene::Scene& sc = *loaded;
         BoxProblem problem = problemFromScene(sc);
-        // The schema admits φ in [-1, 1] (the model's range); the solver only φ = 0 so far.
-        if (problem.varphi != 0.0)
-            throw InputError(sceneValueError(sc, "granular.varphi",
-                                             "only φ = 0 is supported by the solver so far"));
         if (problem.nx > 1 && problem.ny > 1) {
             const double hx = problem.lx / (problem.nx - 1), hy = problem.ly / (problem.ny - 1);
             // fields.vdb has one voxel size; other outputs are exact either way.
