@@ -1,8 +1,12 @@
 // End-to-end tests of `rime granular`: the outputs of the paper's scenes (on a coarse grid, for
 // speed), located errors for bad input, and nothing written when the solve fails.
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +15,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cli/run_rime.h"
@@ -306,6 +311,37 @@ TEST(GranularCli, BranchesListsEveryStateWithFreeEnergy) {
     EXPECT_EQ(std::stod(found[1][6]), 1.0);  // y core
     EXPECT_GT(std::stod(found[1][3]), std::stod(found[0][3]));
     EXPECT_NE(r.err.find("2 distinct state(s) from 7 starts"), std::string::npos) << r.err;
+}
+
+TEST(GranularCli, InterruptStopsTheSolveAndWritesNothing) {
+    // 161² takes seconds; Ctrl-C is polled every pseudo-time step, so the command ends soon
+    // after the signal with 130 and no output directory.
+    const fs::path work = scratch("sigint");
+    const fs::path out = work / "out";
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+        const int devnull = open("/dev/null", O_WRONLY);
+        dup2(devnull, STDERR_FILENO);
+        execl(rime::testing::kRime.c_str(), "rime", "granular",
+              (rime::testing::kSource + "/scenes/granular/prolate_3_5.toml").c_str(), "-o",
+              out.c_str(), "--set", "granular.nx=161", "--set", "granular.ny=161",
+              static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    const auto signalled = std::chrono::steady_clock::now();
+    kill(pid, SIGINT);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 130);
+    EXPECT_LT(seconds, 3.0);  // one step at 161² is well under a second
+    EXPECT_FALSE(fs::exists(out));
+    for (const auto& e : fs::directory_iterator(work))
+        EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
 }
 
 }  // namespace
