@@ -1,16 +1,19 @@
 // Materials and their BSDFs. A material is a small tagged value (no virtual calls, so a GPU
 // port can keep it). Every BSDF is evaluated in world space around the unit geometric normal
 // `n`, whose orientation is arbitrary: each lobe works out for itself which side `wo` is on,
-// so surfaces are two-sided.
+// so surfaces are two-sided. Choices and measurements: docs/render/materials.md.
 //
-// Contract, shared with the future soap-film material (render/thin_film.h, Airy R and T):
-//   sampleBsdf() picks a lobe and a direction wi and returns weight = f·|cos θi| / pdf;
+// Contract: sampleBsdf() picks a lobe and a direction wi and returns weight = f·|cos θi| / pdf;
 //   delta lobes (mirror reflection, refraction, the film's straight-through transmission)
-//   set `delta`, and then evalBsdf()/pdfBsdf() are 0 for them. The film will be two delta
-//   lobes, reflect with probability ∝ R and pass with wi = −wo (no bending, no η² factor),
-//   weights R/P(R) and T/P(T) per RGB channel, exactly the shape of the dielectric below.
-//   MaterialType::SoapFilm implements it in the RGB mode (render/thin_film_rgb.h table).
+//   set `delta`, and then evalBsdf()/pdfBsdf() are 0 for them. Non-delta lobes (diffuse, the
+//   GGX ones of render/microfacet.h) give the full mixture pdf, so light samples can be MIS-
+//   weighted against it. The soap film is two delta lobes, reflect with probability ∝ R and
+//   pass with wi = −wo (no bending, no η² factor), weights R/P(R) and T/P(T) per RGB channel;
+//   here in the RGB mode (render/thin_film_rgb.h table), the spectral mode is
+//   render/thin_film_hero.h.
 #pragma once
+
+#include <string_view>
 
 #include "core/vec.h"
 #include "render/spectrum.h"
@@ -20,14 +23,37 @@ namespace rime::render {
 
 using core::Vec3d;
 
-enum class MaterialType { Diffuse, Dielectric, SoapFilm };
+// Dielectric: smooth when roughness is 0, GGX (Walter et al. 2007) otherwise.
+// Conductor: metal with a complex index, smooth mirror at roughness 0, GGX otherwise.
+// Plastic: Lambertian base under a GGX dielectric coat (docs/render/materials.md).
+enum class MaterialType { Diffuse, Dielectric, SoapFilm, Conductor, Plastic };
+
+// How a soap film turns its Airy reflectance into RGB: the precomputed table (fast, exact in
+// the mean up to the table error) or hero wavelengths per path (unbiased, noisier).
+enum class FilmMode { Rgb, Spectral };
+
+// Complex index n + ik per RGB channel (evaluated at 650, 550, 450 nm) of a named metal.
+struct ConductorIor {
+    Spectrum eta, k;
+};
+// "aluminium", "copper", "gold", "silver" (docs/render/materials.md gives the source);
+// false for any other name.
+bool conductorPreset(std::string_view name, ConductorIor& out);
 
 struct Material {
     MaterialType type = MaterialType::Diffuse;
-    Spectrum albedo{0.5};  // Diffuse: reflectance Kd in [0, 1]
+    Spectrum albedo{0.5};  // Diffuse, Plastic: reflectance Kd in [0, 1];
+                           // Conductor: a tint multiplying the Fresnel reflectance (1: none)
     double ior = 1.5;      // Dielectric: index inside relative to outside (ice 1.31);
-                           // SoapFilm: the film's index (water 1.33), air on both sides
-    double filmThickness = 0;  // SoapFilm: m
+                           // SoapFilm: the film's index (water 1.33), air on both sides;
+                           // Plastic: the coat's index
+    double roughness = 0;  // Dielectric, Conductor, Plastic: GGX α = roughness²
+    ConductorIor conductor;    // Conductor: complex index relative to the outside
+    double filmThickness = 0;  // SoapFilm: m (a hit's own thickness overrides it)
+    FilmMode filmMode = FilmMode::Rgb;
+    // Plastic: cosine-weighted mean internal reflectance of the coat (derived from ior by
+    // the factory; the diffuse term needs it for the base/coat inter-reflections).
+    double coatInternalReflectance = 0;
     // SoapFilm: the RGB reflectance table for `ior`; RenderScene builds and points it.
     ThinFilmRgbTableView filmTable;
 
@@ -43,18 +69,43 @@ struct Material {
         m.ior = n;
         return m;
     }
-    static Material soapFilm(double thickness, double n = 1.33) {
+    static Material roughDielectric(double n, double roughness) {
+        Material m = dielectric(n);
+        m.roughness = roughness;
+        return m;
+    }
+    static Material soapFilm(double thickness, double n = 1.33, FilmMode mode = FilmMode::Rgb) {
         Material m;
         m.type = MaterialType::SoapFilm;
         m.albedo = Spectrum(1);
         m.ior = n;
         m.filmThickness = thickness;
+        m.filmMode = mode;
         return m;
     }
+    static Material conductorOf(const ConductorIor& ior, double roughness,
+                                const Spectrum& tint = Spectrum(1)) {
+        Material m;
+        m.type = MaterialType::Conductor;
+        m.albedo = tint;
+        m.conductor = ior;
+        m.roughness = roughness;
+        return m;
+    }
+    static Material plastic(const Spectrum& kd, double roughness, double coatIor = 1.5);
 };
 
-// Throws InputError for albedo outside [0, 1], ior <= 0 or a film thickness < 0.
+// Throws InputError for albedo outside [0, 1], ior <= 0, roughness outside [0, 1], a
+// conductor index with eta <= 0 or k < 0, or a film thickness < 0.
 void validateMaterial(const Material& m);
+
+// Cosine-weighted hemispherical average of fresnelDielectric seen from inside a medium of
+// index `ior` (light leaving it): ∫ F(cos θ, 1/ior) 2 cos θ sin θ dθ.
+double internalDiffuseReflectance(double ior);
+
+// Unpolarised Fresnel reflectance of a conductor of complex index eta + ik seen from a
+// dielectric outside (cosI >= 0).
+double fresnelConductor(double cosI, double eta, double k);
 
 struct BsdfSample {
     Vec3d wi;         // unit, pointing away from the surface
@@ -77,12 +128,26 @@ double fresnelDielectric(double cosI, double eta);
 bool isDeltaMaterial(const Material& m);
 
 // Straight-through transmittance of a soap film at incidence cosine cosTheta (zero for other
-// materials): what a shadow ray crossing the film keeps.
-Spectrum filmTransmittance(const Material& m, double cosTheta);
+// materials) in the RGB mode: what a shadow ray crossing the film keeps. `thickness` (m)
+// replaces the material's own when >= 0 (a per-hit thickness).
+Spectrum filmTransmittance(const Material& m, double cosTheta, double thickness = -1);
 
-// False when no direction could be sampled (absorbed).
+// Probability of following a soap film's reflection rather than its transmission, from the
+// lobes' summed magnitudes. Proportional to R, a film's reflections (a few per cent of the
+// light, but they carry its colours and the bright highlights) would be sampled rarely and
+// come out grainy; so the choice is kept within [0.25, 0.75] whenever both lobes carry light.
+// Any probability is unbiased as long as a lobe with light can be chosen; a lobe with none
+// is never chosen.
+inline double filmReflectionProbability(double reflected, double transmitted) {
+    const double p = reflected / (reflected + transmitted);
+    if (!(reflected > 0) || !(transmitted > 0)) return p;
+    return p < 0.25 ? 0.25 : (p > 0.75 ? 0.75 : p);
+}
+
+// False when no direction could be sampled (absorbed). Soap films are sampled in the RGB
+// mode here; the spectral mode needs the path's wavelengths (render/thin_film_hero.h).
 bool sampleBsdf(const Material& m, const Vec3d& wo, const Vec3d& n, double uLobe, double u1,
-                double u2, BsdfSample& out);
+                double u2, BsdfSample& out, double filmThickness = -1);
 // f(wo, wi) without the cosine; zero for delta materials.
 Spectrum evalBsdf(const Material& m, const Vec3d& wo, const Vec3d& wi, const Vec3d& n);
 double pdfBsdf(const Material& m, const Vec3d& wo, const Vec3d& wi, const Vec3d& n);

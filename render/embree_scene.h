@@ -5,7 +5,9 @@
 // RTC_GEOMETRY_TYPE_SPHERE_POINT primitive. render.md §3.4 measured the built-in SIMD sphere
 // intersector about 2x faster than any user-geometry callback, and it reports both the entry
 // and the exit root, so rays that start inside a sphere (the furnace test) hit its far wall.
-// No instancing yet.
+// Ellipsoids (glyph fields) come in two representations, measured against each other in
+// docs/render/glyphs.md: one user geometry with an analytic ray-ellipsoid callback, or one
+// Embree instance per ellipsoid of a scene holding a unit sphere.
 //
 // Determinism: static scene, RTC_BUILD_QUALITY_MEDIUM (the default). Embree #20 found that
 // multi-threaded builds gave different primitive ids; fixed in Embree 2.5 except for HIGH
@@ -19,6 +21,7 @@
 #include <vector>
 
 #include "core/vec.h"
+#include "render/matrix3.h"
 
 namespace rime::render {
 
@@ -29,9 +32,16 @@ constexpr uint32_t kInvalidGeometry = 0xFFFFFFFFu;
 struct RayHit {
     double t = 0;            // distance along the (not necessarily unit) direction
     uint32_t geometry = kInvalidGeometry;  // id returned by add*()
-    uint32_t primitive = 0;  // triangle index, or sphere index within its group
-    double u = 0, v = 0;     // triangle barycentrics (0 for spheres)
-    Vec3d ng;                // unnormalised geometric normal as Embree reports it
+    uint32_t primitive = 0;  // triangle index, or sphere / ellipsoid index within its group
+    double u = 0, v = 0;     // triangle barycentrics (0 for spheres and ellipsoids)
+    Vec3d ng;                // unnormalised world-space geometric normal
+};
+
+// The ellipsoid {centre + axes·u : |u| <= 1}: the columns of `axes` are the semi-axes
+// (unit direction times radius). Any invertible matrix is accepted.
+struct EllipsoidShape {
+    Vec3d centre;
+    Matrix3 axes;
 };
 
 class EmbreeScene {
@@ -49,6 +59,14 @@ public:
                              const std::vector<uint32_t>& indices);
     // One geometry holding several spheres; the hit's primitive is the index into the vectors.
     uint32_t addSpheres(const std::vector<Vec3d>& centres, const std::vector<double>& radii);
+    // One user geometry holding all the ellipsoids: a tight AABB each, an analytic
+    // intersector (the ray mapped into unit-sphere space, one quadratic) that reports the
+    // exit root for rays starting inside. The primitive is the index into `shapes`.
+    uint32_t addEllipsoids(const std::vector<EllipsoidShape>& shapes);
+    // The same ellipsoids as one Embree instance each of a shared scene holding one unit
+    // SPHERE_POINT, with the affine transform [axes | centre]. Hits report the returned id
+    // and the ellipsoid's index as the primitive, with the normal in world space.
+    uint32_t addEllipsoidInstances(const std::vector<EllipsoidShape>& shapes);
 
     // Builds the BVH; must precede queries. Throws rime::Error on Embree failures.
     void commit();
@@ -58,6 +76,9 @@ public:
                    RayHit& hit) const;
     // True when anything lies on the segment (tNear, tFar).
     bool occluded(const Vec3d& origin, const Vec3d& direction, double tNear, double tFar) const;
+
+    // Number of add*() calls so far (ids are 0, 1, ... in call order).
+    uint32_t geometryCount() const;
 
 private:
     struct Impl;

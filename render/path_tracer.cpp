@@ -16,6 +16,21 @@ namespace {
 constexpr double kRayOffset = 1e-5;
 // Films a shadow ray may cross (a bubble is two; foams are more).
 constexpr int kMaxFilmCrossings = 32;
+// The hero wavelengths take the first vertex's spare dimension (pixel_sampler.h): one number
+// per path, drawn whether or not the path meets a film, so no other dimension moves.
+constexpr uint32_t kDimWavelength = 7;
+static_assert(kDimWavelength > kDimRoulette && kDimWavelength < kDimsPerBounce);
+
+// A film's thickness at a hit, in metres: the hit's own (nm) where it has one.
+double filmThicknessAt(const SurfaceHit& hit, const Material& m) {
+    return hit.filmThickness >= 0 ? hit.filmThickness * 1e-9 : m.filmThickness;
+}
+
+bool isSpectralFilm(const Material& m) {
+    return m.type == MaterialType::SoapFilm && m.filmMode == FilmMode::Spectral;
+}
+
+Spectrum absolute(const Spectrum& s) { return {std::abs(s.r), std::abs(s.g), std::abs(s.b)}; }
 
 double offsetScale(const Vec3d& p) {
     return kRayOffset * (1 + std::max(std::abs(p.x), std::max(std::abs(p.y), std::abs(p.z))));
@@ -30,11 +45,15 @@ Vec3d offsetOrigin(const Vec3d& p, const Vec3d& n, const Vec3d& towards) {
 
 PathTracer::PathTracer(const RenderScene& scene, const PathSettings& settings)
     : mScene(scene), mSettings(settings) {
+    for (const Material& m : scene.desc().materials) mSpectralFilms |= isSpectralFilm(m);
+    if (mSpectralFilms) mSpectral = makeSpectralToRgb();
     if (settings.maxDepth < 0) throw InputError("max depth must be >= 0");
     if (settings.rouletteDepth < 1) throw InputError("roulette depth must be >= 1");
 }
 
 Spectrum PathTracer::shadowTransmittance(const Vec3d& origin, const Vec3d& d, double tFar,
+                                         const HeroFilmState& hero,
+                                         double heroT[HeroWavelengths::kCount],
                                          uint32_t& rays) const {
     ++rays;
     if (!mScene.hasFilms()) return mScene.occluded(origin, d, 0, tFar) ? Spectrum() : Spectrum(1);
@@ -50,7 +69,14 @@ Spectrum PathTracer::shadowTransmittance(const Vec3d& origin, const Vec3d& d, do
         if (!mScene.intersect(o, d, 0, hit) || (finite && hit.t >= remaining)) return tr;
         const Material& m = mScene.desc().materials[hit.material];
         if (m.type != MaterialType::SoapFilm) return {};
-        tr *= filmTransmittance(m, std::abs(dot(d, hit.n)));
+        const double cosT = std::abs(dot(d, hit.n));
+        if (isSpectralFilm(m)) {
+            double r[HeroWavelengths::kCount], t[HeroWavelengths::kCount];
+            heroFilmResponse(m, filmThicknessAt(hit, m), cosT, hero.hero, r, t);
+            for (int i = 0; i < HeroWavelengths::kCount; ++i) heroT[i] *= t[i];
+        } else {
+            tr *= filmTransmittance(m, cosT, filmThicknessAt(hit, m));
+        }
         if (tr.isBlack()) return tr;
         o = offsetOrigin(hit.p, hit.n, d);
         if (finite) remaining = length(target - o);
@@ -69,6 +95,9 @@ PathResult PathTracer::trace(const Vec3d& origin, const Vec3d& direction,
     Vec3d prevP = origin;
     Vec3d o = origin, d = direction;
     const auto& materials = mScene.desc().materials;
+    HeroFilmState hero;
+    if (mSpectralFilms)
+        hero.hero = sampleHeroWavelengths(mSpectral, sampler.bounce(0, kDimWavelength));
 
     // `vertex` counts every surface hit and keys the random dimensions; `depth` counts
     // scattering events only: passing straight through a film is a filter, not a bounce, so
@@ -81,7 +110,7 @@ PathResult PathTracer::trace(const Vec3d& origin, const Vec3d& direction,
             const Spectrum le = mScene.escapedRadiance(d);
             if (!le.isBlack()) {
                 const double w = specular ? 1 : powerHeuristic(prevPdf, mScene.escapedPdf(d));
-                result.radiance += beta * le * w;
+                result.radiance += hero.rgbWeight() * beta * le * w;
             }
             break;
         }
@@ -89,13 +118,15 @@ PathResult PathTracer::trace(const Vec3d& origin, const Vec3d& direction,
         if (vertex == 0) {
             result.hit = true;
             result.normal = dot(hit.n, d) > 0 ? -hit.n : hit.n;
-            result.albedo = m.type == MaterialType::Diffuse ? m.albedo : Spectrum(1);
+            result.albedo = m.type == MaterialType::Diffuse || m.type == MaterialType::Plastic
+                                ? m.albedo
+                                : Spectrum(1);
             result.distance = hit.t;
         }
         if (!hit.emission.isBlack()) {
             const double w =
                 specular ? 1 : powerHeuristic(prevPdf, mScene.lightPdf(prevP, d, hit));
-            result.radiance += beta * hit.emission * w;
+            result.radiance += hero.rgbWeight() * beta * hit.emission * w;
         }
         // Delta surfaces decide after sampling whether this is a scattering event.
         const bool delta = isDeltaMaterial(m);
@@ -117,22 +148,33 @@ PathResult PathTracer::trace(const Vec3d& origin, const Vec3d& direction,
                         const Vec3d target = hit.p + ls.wi * ls.distance;
                         tFar = length(target - so) - 2 * offsetScale(target);
                     }
+                    double heroT[HeroWavelengths::kCount] = {1, 1, 1, 1};
                     const Spectrum tr =
-                        tFar > 0 ? shadowTransmittance(so, ls.wi, tFar, result.rays) : Spectrum();
+                        tFar > 0 ? shadowTransmittance(so, ls.wi, tFar, hero, heroT, result.rays)
+                                 : Spectrum();
                     if (!tr.isBlack()) {
                         const double w =
                             ls.delta ? 1 : powerHeuristic(ls.misPdf, pdfBsdf(m, wo, ls.wi, hit.n));
-                        result.radiance += beta * tr * f * ls.radiance * (cosI * w / ls.pdf);
+                        const bool spectral = hero.active || heroT[0] != 1 || heroT[1] != 1 ||
+                                              heroT[2] != 1 || heroT[3] != 1;
+                        const Spectrum colour = spectral ? hero.rgbWeight(heroT) : Spectrum(1);
+                        result.radiance +=
+                            colour * beta * tr * f * ls.radiance * (cosI * w / ls.pdf);
                     }
                 }
             }
         }
 
         BsdfSample bs;
-        if (!sampleBsdf(m, wo, hit.n, sampler.bounce(vertex, kDimBsdfLobe),
-                        sampler.bounce(vertex, kDimBsdfU), sampler.bounce(vertex, kDimBsdfV),
-                        bs))
-            break;
+        const double thickness = filmThicknessAt(hit, m);
+        const bool sampled =
+            isSpectralFilm(m)
+                ? sampleSoapFilmHero(m, thickness, wo, hit.n,
+                                     sampler.bounce(vertex, kDimBsdfLobe), hero, bs)
+                : sampleBsdf(m, wo, hit.n, sampler.bounce(vertex, kDimBsdfLobe),
+                             sampler.bounce(vertex, kDimBsdfU), sampler.bounce(vertex, kDimBsdfV),
+                             bs, thickness);
+        if (!sampled) break;
         if (bs.passThrough) {
             if (++passes > kMaxFilmCrossings * (mSettings.maxDepth + 1)) break;
         } else {
@@ -156,7 +198,9 @@ PathResult PathTracer::trace(const Vec3d& origin, const Vec3d& direction,
         // Roulette on the throughput without the η² factor: radiance concentrating inside
         // glass is not a sign that the path matters less.
         if (!bs.passThrough && depth >= mSettings.rouletteDepth) {
-            const double survive = std::min(1.0, beta.maxComponent() / radianceScale);
+            const Spectrum carried =
+                hero.active ? beta * absolute(hero.rgbWeight()) : beta;
+            const double survive = std::min(1.0, carried.maxComponent() / radianceScale);
             if (survive < 1) {
                 if (sampler.bounce(vertex, kDimRoulette) >= survive) break;
                 beta *= 1 / survive;

@@ -7,6 +7,8 @@
 
 #include "render/pixel_sampler.h"
 #include "render/render_scene.h"
+#include "render/spectral_rgb.h"
+#include "render/thin_film_hero.h"
 
 namespace rime::render {
 
@@ -35,12 +37,16 @@ public:
 private:
     // What a shadow ray from o along unit d keeps up to distance tFar (infinite: to the sky):
     // zero when anything opaque is in the way, the product of the films' straight-through
-    // transmittances otherwise. Adds the rays it traces to `rays`.
+    // transmittances otherwise: RGB-mode films in the returned value, spectral ones per hero
+    // wavelength in `heroT` (which starts at 1). Adds the rays it traces to `rays`.
     Spectrum shadowTransmittance(const Vec3d& o, const Vec3d& d, double tFar,
-                                 uint32_t& rays) const;
+                                 const HeroFilmState& hero,
+                                 double heroT[HeroWavelengths::kCount], uint32_t& rays) const;
 
     const RenderScene& mScene;
     PathSettings mSettings;
+    SpectralToRgb mSpectral;       // hero-wavelength weights (CIE 1931, D65 stand-in)
+    bool mSpectralFilms = false;   // some soap film uses FilmMode::Spectral
 };
 
 }  // namespace rime::render

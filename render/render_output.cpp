@@ -62,6 +62,8 @@ io::ExrImage toExrImage(const RenderImage& image, const RenderSettings& settings
     }
     exr.channel("A").values = image.alpha;
     exr.channel("Z").values = image.depth;
+    exr.channel("thickness").values = image.thickness;  // nm
+    exr.channel("id").values = image.objectId;  // integer ids, exact in float up to 2^24
 
     io::MetaMap& meta = exr.metadata;
     meta["rime/version"] = std::string(rime::kVersion);

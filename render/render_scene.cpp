@@ -47,15 +47,23 @@ RenderScene::RenderScene(const SceneDesc& desc, const std::string& embreeConfig)
     if (!isValidEmission(mDesc.environment))
         throw InputError("environment: radiance must be finite and >= 0");
 
+    for (const ThicknessFieldDesc& f : mDesc.thicknessFields) mThicknessFields.emplace_back(f);
     for (std::size_t i = 0; i < mDesc.meshes.size(); ++i) {
         const MeshDesc& mesh = mDesc.meshes[i];
         const std::string what = "mesh " + std::to_string(i);
         checkMaterial(mesh.material, mDesc.materials.size(), what);
         if (!isValidEmission(mesh.emission))
             throw InputError(what + ": emission must be finite and >= 0");
+        if (!mesh.normals.empty() && mesh.normals.size() != mesh.positions.size())
+            throw InputError(what + ": one normal per vertex expected");
+        if (!mesh.thickness.empty() && mesh.thickness.size() != mesh.positions.size())
+            throw InputError(what + ": one thickness per vertex expected");
+        for (double h : mesh.thickness)
+            if (!(h >= 0 && std::isfinite(h)))
+                throw InputError(what + ": vertex thickness must be finite and >= 0");
         const uint32_t id = mEmbree->addTriangleMesh(mesh.positions, mesh.indices);
         if (mGeometry.size() <= id) mGeometry.resize(id + 1);
-        mGeometry[id] = {false, static_cast<int>(i)};
+        mGeometry[id] = {false, static_cast<int>(i), GeometryKind::Mesh};
         mMeshLight.push_back(-1);
         if (!mesh.emission.isBlack()) {
             Light light{LightKind::Mesh, static_cast<int>(i), {}, 0};
@@ -83,6 +91,9 @@ RenderScene::RenderScene(const SceneDesc& desc, const std::string& embreeConfig)
             checkMaterial(s.material, mDesc.materials.size(), what);
             if (!isValidEmission(s.emission))
                 throw InputError(what + ": emission must be finite and >= 0");
+            if (s.thicknessField < -1 ||
+                s.thicknessField >= static_cast<int>(mThicknessFields.size()))
+                throw InputError(what + ": thickness field index out of range");
             centres.push_back(s.centre);
             radii.push_back(s.radius);
             mSphereLight.push_back(-1);
@@ -94,7 +105,22 @@ RenderScene::RenderScene(const SceneDesc& desc, const std::string& embreeConfig)
         }
         const uint32_t id = mEmbree->addSpheres(centres, radii);
         if (mGeometry.size() <= id) mGeometry.resize(id + 1);
-        mGeometry[id] = {true, -1};
+        mGeometry[id] = {true, -1, GeometryKind::Spheres};
+    }
+    if (!mDesc.ellipsoids.empty()) {
+        std::vector<EllipsoidShape> shapes;
+        shapes.reserve(mDesc.ellipsoids.size());
+        mEllipsoidInverse.reserve(mDesc.ellipsoids.size());
+        for (const EllipsoidDesc& e : mDesc.ellipsoids) {
+            checkMaterial(e.material, mDesc.materials.size(), "ellipsoid");
+            shapes.push_back(e.shape);
+            mEllipsoidInverse.push_back(inverse(e.shape.axes));
+        }
+        const uint32_t id = mDesc.ellipsoidRepresentation == EllipsoidRepresentation::Instances
+                                ? mEmbree->addEllipsoidInstances(shapes)
+                                : mEmbree->addEllipsoids(shapes);
+        if (mGeometry.size() <= id) mGeometry.resize(id + 1);
+        mGeometry[id] = {false, -1, GeometryKind::Ellipsoids};
     }
     for (std::size_t i = 0; i < mDesc.pointLights.size(); ++i) {
         if (!isValidEmission(mDesc.pointLights[i].intensity))
@@ -119,6 +145,15 @@ RenderScene::RenderScene(const SceneDesc& desc, const std::string& embreeConfig)
         mEnvironmentLight = static_cast<int>(mLights.size());
         mLights.push_back({LightKind::Environment, -1, {}, 0});
     }
+    if (mDesc.environmentMap.width > 0) {
+        const EnvironmentMapDesc& e = mDesc.environmentMap;
+        mEnvironmentMap =
+            std::make_unique<EnvironmentMap>(e.width, e.height, e.rgb, e.rotation, e.scale);
+        if (!mEnvironmentMap->isBlack()) {
+            mEnvironmentMapLight = static_cast<int>(mLights.size());
+            mLights.push_back({LightKind::EnvironmentMap, -1, {}, 0});
+        }
+    }
     mEmbree->commit();
 }
 
@@ -127,7 +162,26 @@ bool RenderScene::intersect(const Vec3d& o, const Vec3d& d, double tNear, Surfac
     if (!mEmbree->intersect(o, d, tNear, kInf, rh)) return false;
     const Geometry& g = mGeometry[rh.geometry];
     hit.t = rh.t;
-    if (g.sphere) {
+    hit.filmThickness = -1;
+    if (g.kind == GeometryKind::Ellipsoids) {
+        const EllipsoidDesc& e = mDesc.ellipsoids[rh.primitive];
+        const Matrix3& inv = mEllipsoidInverse[rh.primitive];
+        // Re-projected in double like spheres: q is the hit in unit-sphere space.
+        Vec3d q = inv * (o + d * rh.t - e.shape.centre);
+        const double len = length(q);
+        q = len > 0 ? q / len : Vec3d{0, 0, 1};
+        hit.p = e.shape.centre + e.shape.axes * q;
+        // Normal = M^-T q.
+        const Vec3d n{inv.m[0][0] * q.x + inv.m[1][0] * q.y + inv.m[2][0] * q.z,
+                      inv.m[0][1] * q.x + inv.m[1][1] * q.y + inv.m[2][1] * q.z,
+                      inv.m[0][2] * q.x + inv.m[1][2] * q.y + inv.m[2][2] * q.z};
+        hit.n = normalize(n);
+        hit.material = e.material;
+        hit.emission = Spectrum();
+        hit.light = -1;
+        hit.objectId = static_cast<uint32_t>(mDesc.meshes.size() + mDesc.spheres.size() +
+                                             rh.primitive + 1);
+    } else if (g.sphere) {
         const SphereDesc& s = mDesc.spheres[rh.primitive];
         // Embree's float hit is re-projected onto the double-precision sphere so that
         // secondary rays start on the surface, not a few float ulps off it.
@@ -138,21 +192,44 @@ bool RenderScene::intersect(const Vec3d& o, const Vec3d& d, double tNear, Surfac
         hit.material = s.material;
         hit.emission = s.emission;
         hit.light = mSphereLight[rh.primitive];
+        hit.objectId = static_cast<uint32_t>(mDesc.meshes.size() + rh.primitive + 1);
+        if (s.thicknessField >= 0)
+            hit.filmThickness = 1e9 * mThicknessFields[s.thicknessField].at(hit.n, mTime);
     } else {
         const MeshDesc& m = mDesc.meshes[g.mesh];
         const std::size_t t = 3 * static_cast<std::size_t>(rh.primitive);
         const Vec3d& a = m.positions[m.indices[t]];
         const Vec3d& b = m.positions[m.indices[t + 1]];
         const Vec3d& c = m.positions[m.indices[t + 2]];
-        hit.p = a * (1 - rh.u - rh.v) + b * rh.u + c * rh.v;
+        const double w0 = 1 - rh.u - rh.v;
+        hit.p = a * w0 + b * rh.u + c * rh.v;
         const Vec3d n = cross(b - a, c - a);
         const double len = length(n);
         hit.n = len > 0 ? n / len : Vec3d{0, 0, 1};
+        const uint32_t i0 = m.indices[t], i1 = m.indices[t + 1], i2 = m.indices[t + 2];
+        // Smooth shading replaces the facet normal by the interpolated vertex normal, turned
+        // to the facet's side so that sidedness (dielectric inside/outside, ray offsets)
+        // still follows the winding. Emitters keep the facet normal: light sampling and
+        // lightPdf() use facet normals, and MIS needs both to agree.
+        if (!m.normals.empty() && m.emission.isBlack()) {
+            const Vec3d ns = m.normals[i0] * w0 + m.normals[i1] * rh.u + m.normals[i2] * rh.v;
+            const double nl = length(ns);
+            if (nl > 0) hit.n = dot(ns, hit.n) < 0 ? ns / -nl : ns / nl;
+        }
+        if (!m.thickness.empty())
+            hit.filmThickness = m.thickness[i0] * w0 + m.thickness[i1] * rh.u +
+                                m.thickness[i2] * rh.v;
         hit.material = m.material;
         hit.emission = m.emission;
         hit.light = mMeshLight[g.mesh];
+        hit.objectId = static_cast<uint32_t>(g.mesh + 1);
     }
     return true;
+}
+
+uint32_t RenderScene::objectCount() const {
+    return static_cast<uint32_t>(mDesc.meshes.size() + mDesc.spheres.size() +
+                                 mDesc.ellipsoids.size());
 }
 
 namespace {
@@ -226,6 +303,15 @@ bool RenderScene::sampleLight(const Vec3d& p, double u0, double u1, double u2,
             out.delta = false;
             return true;
         }
+        case LightKind::EnvironmentMap: {
+            double pdf = 0;
+            if (!mEnvironmentMap->sample(u1, u2, out.wi, out.radiance, pdf)) return false;
+            out.distance = kInf;
+            out.pdf = select * pdf;
+            out.misPdf = escapedPdf(out.wi);
+            out.delta = false;
+            return true;
+        }
         case LightKind::Mesh: {
             const MeshDesc& m = mDesc.meshes[light.index];
             // Triangle by area with u1, then u1 rescaled within the chosen cell for reuse.
@@ -264,6 +350,7 @@ double RenderScene::lightPdf(const Vec3d& p, const Vec3d& wi, const SurfaceHit& 
 
 Spectrum RenderScene::escapedRadiance(const Vec3d& d) const {
     Spectrum l = mDesc.environment;
+    if (mEnvironmentMap) l += mEnvironmentMap->radiance(d);
     for (std::size_t i = 0; i < mDesc.suns.size(); ++i) {
         const DirectionalLight& sun = mDesc.suns[i];
         if (sun.angularRadius > 0 && dot(d, sun.direction) >= mSunCosMax[i])
@@ -276,6 +363,7 @@ double RenderScene::escapedPdf(const Vec3d& d) const {
     const int n = lightCount();
     if (n == 0) return 0;
     double pdf = mEnvironmentLight >= 0 ? 1 / (4 * kPi) : 0;
+    if (mEnvironmentMapLight >= 0) pdf += mEnvironmentMap->pdf(d);
     for (std::size_t i = 0; i < mDesc.suns.size(); ++i) {
         const DirectionalLight& sun = mDesc.suns[i];
         if (sun.angularRadius > 0 && dot(d, sun.direction) >= mSunCosMax[i])

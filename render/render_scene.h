@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "render/embree_scene.h"
+#include "render/environment.h"
 #include "render/scene_desc.h"
 
 namespace rime::render {
@@ -25,9 +26,11 @@ struct SurfaceHit {
     int material = 0;
     Spectrum emission;   // radiance leaving either side
     int light = -1;      // index in the light list when emissive
+    double filmThickness = -1;  // nm at this hit; negative = use the material's constant
+    uint32_t objectId = 0;      // the scene object hit (0 = none; ids start at 1)
 };
 
-enum class LightKind { Point, Sun, Environment, Mesh, Sphere };
+enum class LightKind { Point, Sun, Environment, EnvironmentMap, Mesh, Sphere };
 
 struct LightSample {
     Vec3d wi;            // unit, from the shading point towards the light
@@ -53,7 +56,16 @@ public:
     // True when some material is a soap film (shadow rays must then see through films).
     bool hasFilms() const { return !mFilmTables.empty(); }
 
+    // Fills every SurfaceHit field, objectId and filmThickness included (see below).
     bool intersect(const Vec3d& o, const Vec3d& d, double tNear, SurfaceHit& hit) const;
+
+    // Scene time (s) for animated procedural attributes (sphere thickness fields). Set it
+    // between frames, never while rendering.
+    void setTime(double seconds) { mTime = seconds; }
+    double time() const { return mTime; }
+    // Object ids: meshes (quads and mesh files, in SceneDesc order) are 1..M, spheres
+    // M+1..M+S, ellipsoids (one per glyph) follow; 0 means no hit.
+    uint32_t objectCount() const;
     bool occluded(const Vec3d& o, const Vec3d& d, double tNear, double tFar) const {
         return mEmbree->occluded(o, d, tNear, tFar);
     }
@@ -79,9 +91,11 @@ private:
         std::vector<double> cdf;  // meshes: cumulative triangle areas, normalised
         double area = 0;
     };
+    enum class GeometryKind { Mesh, Spheres, Ellipsoids };
     struct Geometry {
         bool sphere;
         int mesh;  // for meshes
+        GeometryKind kind = GeometryKind::Mesh;
     };
 
     SceneDesc mDesc;
@@ -94,6 +108,11 @@ private:
     std::vector<int> mMeshLight, mSphereLight;  // light index or -1
     std::vector<double> mSunCosMax, mSunRadiance;  // per sun: cos of the disc, L scale
     int mEnvironmentLight = -1;
+    std::unique_ptr<EnvironmentMap> mEnvironmentMap;  // the desc's map, when it has one
+    int mEnvironmentMapLight = -1;
+    std::vector<ThicknessField> mThicknessFields;
+    std::vector<Matrix3> mEllipsoidInverse;  // world -> unit-sphere space, per ellipsoid
+    double mTime = 0;
 };
 
 }  // namespace rime::render

@@ -23,6 +23,8 @@ RenderImage::RenderImage(int w, int h)
     albedo.assign(3 * n, 0);
     normal.assign(3 * n, 0);
     depth.assign(n, std::numeric_limits<float>::infinity());
+    thickness.assign(n, 0);
+    objectId.assign(n, 0);
 }
 
 RenderImage renderImage(const RenderScene& scene, const RenderSettings& settings) {
@@ -84,6 +86,23 @@ RenderImage renderImage(const RenderScene& scene, const RenderSettings& settings
                             depthSum += pr.distance * dot(d, camera.forward());
                             albedoSum += pr.albedo;
                             normalSum += pr.normal;
+                        }
+                    }
+                    {
+                        Vec3d o, d;
+                        camera.generateRay(x + 0.5, y + 0.5, 0.5, 0.5, o, d);
+                        SurfaceHit first;
+                        ++tileRays;
+                        if (scene.intersect(o, d, 0, first)) {
+                            image.objectId[pi] = static_cast<float>(first.objectId);
+                            // A film's thickness: the per-hit value, else the material's.
+                            const Material& m = scene.desc().materials[first.material];
+                            if (m.type == MaterialType::SoapFilm)
+                                image.thickness[pi] = static_cast<float>(
+                                    first.filmThickness >= 0 ? first.filmThickness
+                                                             : 1e9 * m.filmThickness);
+                            else if (first.filmThickness >= 0)
+                                image.thickness[pi] = static_cast<float>(first.filmThickness);
                         }
                     }
                     image.alpha[pi] = static_cast<float>(hits / settings.spp);

@@ -44,6 +44,10 @@ struct RenderImage {
     std::vector<float> albedo;  // 3 per pixel
     std::vector<float> normal;  // 3 per pixel, world space, mean of unit normals
     std::vector<float> depth;   // mean camera-space depth of hits; +inf where none hit
+    // From one extra camera ray per pixel, through the pixel centre and the lens centre:
+    // ids cannot be averaged across an edge, and thickness goes with its id.
+    std::vector<float> thickness;  // first hit's film thickness (nm); 0 where none or no film
+    std::vector<float> objectId;   // first hit's object id (RenderScene ids; 0: nothing hit)
     RenderStats stats;
 };
 

@@ -110,18 +110,52 @@ void declareRender(TableSchema& root) {
               "Uniform radiance arriving from every direction that escapes the scene.")
         .units("W/(m2 sr)")
         .min(0);
+    s.addEnum("film_mode", {"material", "rgb", "spectral"}, "material",
+              "Soap-film colour mode for the whole render: \"material\" keeps each "
+              "material's film_mode; \"rgb\" or \"spectral\" overrides them all (e.g. "
+              "--set render.film_mode=spectral for a reference).");
+    TableSchema& env = s.addTable(
+        "environment_map",
+        "Lat-long HDR environment (EXR, linear Rec.709, z up, row 0 at the zenith), "
+        "importance-sampled; added to render.environment.");
+    env.addPath("path", "", "EXR file; empty: no map. Relative paths: the working directory, "
+                "then the scene file's directory.");
+    env.addFloat("rotation", 0, "Turn about the vertical (+z) axis.").units("deg").min(-360).max(360);
+    env.addFloat("scale", 1, "Multiplies the map's radiance.").min(0).max(1e6);
     s.addString("embree_config", "",
                 "Embree device configuration, e.g. \"isa=avx2\" to pin the BVH layout so "
                 "images match across CPUs.");
 
     TableSchema& m = s.addTableArray("materials", "Materials, referred to by name.");
     m.addString("name", "", "Name that shapes use to refer to it.").required();
-    m.addEnum("type", {"diffuse", "dielectric", "soap_film"}, "diffuse",
-              "\"diffuse\" (Lambertian), \"dielectric\" (smooth glass or ice, exact Fresnel) "
-              "or \"soap_film\" (free-standing thin film: Airy reflection and straight-through "
-              "transmission, RGB mode).");
+    m.addEnum("type", {"diffuse", "dielectric", "soap_film", "conductor", "plastic"}, "diffuse",
+              "\"diffuse\" (Lambertian), \"dielectric\" (glass or ice, exact Fresnel; GGX when "
+              "rough), \"soap_film\" (free-standing thin film: Airy reflection and "
+              "straight-through transmission), \"conductor\" (metal, complex index; GGX when "
+              "rough) or \"plastic\" (diffuse base under a GGX dielectric coat).");
     m.addVec3("albedo", {0.5, 0.5, 0.5}, "Diffuse reflectance per channel.").min(0).max(1);
     m.addFloat("ior", 1.31, "Dielectric index of refraction (ice 1.31).").above(0).max(10);
+    m.addFloat("roughness", 0,
+               "Dielectric, conductor, plastic: GGX roughness r, alpha = r^2; 0 is smooth "
+               "(plastic: a near-mirror coat, alpha = 0.001).")
+        .min(0)
+        .max(1);
+    m.addEnum("metal", {"aluminium", "copper", "gold", "silver", "custom"}, "aluminium",
+              "Conductor: complex index preset at 650/550/450 nm, or \"custom\" (eta, k).");
+    m.addVec3("eta", {1.5196, 0.96565, 0.53124}, "Conductor (metal = \"custom\"): real index "
+              "per channel.")
+        .above(0)
+        .max(100);
+    m.addVec3("k", {7.6635, 6.4581, 5.0699}, "Conductor (metal = \"custom\"): extinction "
+              "coefficient per channel.")
+        .min(0)
+        .max(100);
+    m.addFloat("coat_ior", 1.5, "Plastic: index of the coat over the diffuse base.")
+        .min(1)
+        .max(3);
+    m.addEnum("film_mode", {"rgb", "spectral"}, "rgb",
+              "Soap film: \"rgb\" (precomputed colour table, fast) or \"spectral\" (hero "
+              "wavelengths per path, unbiased, noisier).");
     m.addFloat("film_ior", 1.33, "Soap film: the film's index (water 1.33); air on both sides.")
         .above(1)
         .max(3);
@@ -138,6 +172,97 @@ void declareRender(TableSchema& root) {
     sp.addVec3("emission", {0, 0, 0}, "Emitted radiance (both sides); > 0 makes an area light.")
         .units("W/(m2 sr)")
         .min(0);
+    sp.addString("thickness_field", "",
+                 "Name of a render.thickness_fields entry giving a soap film's thickness over "
+                 "the sphere; empty: the material's uniform thickness.");
+
+    TableSchema& tf = s.addTableArray(
+        "thickness_fields",
+        "Procedural soap-film thickness over a sphere: drainage h = top + (bottom − top)·"
+        "sqrt(θ/π) (θ from `up`), wound into swirls by a divergence-free flow "
+        "(docs/render/geometry.md). Animated by the frame time.");
+    tf.addString("name", "", "Name that spheres use to refer to it.").required();
+    tf.addFloat("top", 150e-9, "Thickness at the top pole.").units("m").min(0).max(1.5e-6);
+    tf.addFloat("bottom", 1200e-9, "Thickness at the bottom pole.").units("m").min(0).max(1.5e-6);
+    tf.addVec3("up", {0, 0, 1}, "Direction against gravity (the thin top).");
+    tf.addFloat("swirl_strength", 0.25, "Arc length the flow carries the film; 0: no swirls.")
+        .units("rad")
+        .min(0)
+        .max(10);
+    tf.addFloat("swirl_scale", 2, "Eddy frequency over the sphere (larger: smaller eddies).")
+        .above(0)
+        .max(100);
+    tf.addFloat("swirl_speed", 0.1, "How fast the flow pattern evolves; 0: frozen.")
+        .units("1/s")
+        .min(-100)
+        .max(100);
+    tf.addFloat("detail", 0.03, "Relative amplitude of fine thickness bands.").min(0).below(1);
+    tf.addInt("seed", 0, "Seed of the flow's noise.").range(0, int64_t{1} << 62);
+
+    TableSchema& me = s.addTableArray(
+        "meshes", "Triangle meshes from files (OBJ, PLY, glTF via assimp), placed by "
+                  "M = translate · rotate · scale. Per-vertex film thickness (nm) from the PLY "
+                  "property \"thickness\" or the glTF attribute \"_THICKNESS\".");
+    me.addPath("file", "", "Mesh file. Relative paths: the working directory, then the scene "
+                           "file's directory.")
+        .required();
+    me.addString("material", "", "Name of a material in render.materials.").required();
+    me.addVec3("emission", {0, 0, 0}, "Emitted radiance (both sides); > 0 makes an area light.")
+        .units("W/(m2 sr)")
+        .min(0);
+    me.addVec3("translate", {0, 0, 0}, "Translation.").units("m");
+    me.addVec3("rotate_axis", {0, 0, 1}, "Axis of the axis-angle rotation.");
+    me.addFloat("rotate_angle", 0, "Angle of the axis-angle rotation (right-handed).")
+        .units("deg")
+        .min(-3600)
+        .max(3600);
+    me.addVec3("rotate_euler", {0, 0, 0},
+               "Euler angles about the fixed x, then y, then z axes (instead of axis-angle).")
+        .units("deg")
+        .min(-3600)
+        .max(3600);
+    me.addVec3("scale", {1, 1, 1}, "Scale per axis (equal components: uniform).")
+        .min(-1e6)
+        .max(1e6);
+    me.addBool("smooth", true, "Interpolate the file's vertex normals (if it has any).");
+
+    TableSchema& gl = s.addTable(
+        "glyphs", "Ellipsoid glyphs of a `rime granular` output directory (fields.csv), one per "
+                  "sampled node: axes along the eigenvectors of Q + I/3, coloured through "
+                  "viridis (docs/render/glyphs.md). Node (x, y) in d_v maps to "
+                  "translate + rotate·scale·(x, y, 0).");
+    gl.addPath("source", "", "`rime granular` output directory; empty: no glyphs. Relative "
+                             "paths: the working directory, then the scene file's directory.");
+    gl.addEnum("color_by", {"S", "T", "nu"}, "S",
+               "Field shown by colour: order parameter S, granular temperature T or volume "
+               "fraction nu.");
+    gl.addInt("stride", 1, "One glyph every `stride` nodes along x and y.").range(1, 4096);
+    gl.addFloat("radius", 0, "Mean semi-axis r0; 0: a quarter of the glyph spacing.")
+        .units("d_v")
+        .min(0)
+        .max(1e4);
+    gl.addFloat("floor", 0.05, "Eigenvalue floor f: semi-axis a_i = r0·3(λ_i + f)/(1 + 3f).")
+        .above(0)
+        .max(1);
+    gl.addFloat("color_min", 0, "Value at the colormap's start (equal to color_max: the data "
+                                "range).");
+    gl.addFloat("color_max", 0, "Value at the colormap's end.");
+    gl.addEnum("representation", {"user_geometry", "instances"}, "user_geometry",
+               "Embree representation: one analytic user geometry (faster, "
+               "docs/render/glyphs.md) or one instance of a unit sphere per glyph.");
+    gl.addVec3("translate", {0, 0, 0}, "World position of the box corner (x = y = 0).")
+        .units("m");
+    gl.addFloat("scale", 0.1, "World length of one d_v.").units("m").above(0).max(1e6);
+    gl.addVec3("rotate_axis", {0, 0, 1}, "Axis of the axis-angle rotation.");
+    gl.addFloat("rotate_angle", 0, "Angle of the axis-angle rotation (right-handed).")
+        .units("deg")
+        .min(-3600)
+        .max(3600);
+    gl.addVec3("rotate_euler", {0, 0, 0},
+               "Euler angles about the fixed x, then y, then z axes (instead of axis-angle).")
+        .units("deg")
+        .min(-3600)
+        .max(3600);
 
     TableSchema& q = s.addTableArray(
         "quads", "Parallelograms corner + s·edge_u + t·edge_v, s, t in [0, 1] (ground, panels).");
@@ -206,10 +331,11 @@ void declareGranular(TableSchema& root) {
         .units("d_v")
         .above(0)
         .max(1e3);
-    s.addFloat("varphi", 0, "φ, the coupling of orientation to shear in (2.12).")
+    s.addFloat("varphi", 0,
+               "φ of (2.12) and (2.14): the orientation-enhanced diffusivity of fluctuation "
+               "energy, I + φQ (the paper uses 0).")
         .min(-1)
-        .max(1)
-        .note("the solver supports only φ = 0 so far");
+        .max(1);
     s.addFloat("mean_volume_fraction", 0.4,
                "ν̄, the area average of ν that pressure_mode = \"solve\" matches.")
         .above(0)
@@ -241,6 +367,95 @@ void declareGranular(TableSchema& root) {
         .max(1e12);
 }
 
+// The dendrite phase field (`rime sim`, docs/dendrite.md): Liu et al. 2025's model on a flat
+// grid. Its units are the model's own (Kobayashi 1993 style, nondimensional temperature);
+// lengths are metres of the grid so that caches line up with the rest of a shot.
+void declareDendrite(TableSchema& root) {
+    TableSchema& s = root.addTable(
+        "dendrite", "Ice dendrites on a flat film: phase ζ, temperature T and lattice "
+                    "orientation θ_ori on a grid (`rime sim`; other commands ignore it).");
+    s.addInt("j", 6, "Anisotropy mode: the number of main arms (Table 1).").range(1, 32);
+    s.addFloat("M_zeta", 40, "M_ζ, phase mobility: higher grows faster and smoother.")
+        .above(0)
+        .max(1e9);
+    s.addFloat("K", 3.7, "Latent heat: higher grows slower with more branches.").min(0).max(1e3);
+    s.addFloat("a", 0.0012, "Thermal diffusivity: higher gives smoother, less branched shapes.")
+        .units("m2/s")
+        .min(0)
+        .max(1e6);
+    s.addFloat("M_ori", 10000, "M_ori, orientation mobility; 0 keeps θ_ori as prescribed.")
+        .min(0)
+        .max(1e12);
+    s.addFloat("eps_bar", 0.01, "ε̄, interface thickness scale (Kobayashi 1993).")
+        .units("m")
+        .above(0)
+        .max(kMaxLength);
+    s.addFloat("delta", 0.04, "δ, anisotropy strength (Kobayashi 1993); 0 has no preferred arms.")
+        .min(0)
+        .below(1);
+    s.addFloat("alpha", 0.9, "α, supercooling coefficient of ξ(T) (Kobayashi 1993).")
+        .above(0)
+        .below(1);
+    s.addFloat("gamma", 10, "γ, thermal scaling of ξ(T) (Kobayashi 1993).").above(0).max(1e6);
+    s.addFloat("T_e", 1, "T_e, melting temperature (Kobayashi 1993).").min(-1e6).max(1e6);
+    s.addFloat("J", 0, "J, orientation energy weight (grain-boundary term; none in Kobayashi).")
+        .min(0)
+        .max(1e6);
+    s.addFloat("beta", 1, "β, regularisation of |∇θ_ori| in the orientation flow.")
+        .units("1/m")
+        .above(0)
+        .max(1e9);
+    s.addFloat("noise", 0.01, "Kobayashi's noise amplitude: + noise·ζ(1−ζ)χ per substep.")
+        .min(0)
+        .max(1);
+    s.addInt("nx", 300, "Grid cells along x.").range(3, 16384);
+    s.addInt("ny", 300, "Grid cells along y.").range(3, 16384);
+    s.addFloat("dx", 0.03, "Cell size; the grid is centred on the origin.")
+        .units("m")
+        .above(0)
+        .max(kMaxLength);
+    s.addFloat("time_step", 0, "Substep; 0 chooses safety × the stability limit.")
+        .units("s")
+        .min(0)
+        .max(1e6);
+    s.addFloat("safety", 0.8, "Automatic substep as a fraction of the stability limit.")
+        .above(0)
+        .max(1);
+    s.addBool("guard", true, "Halve the substep when a field leaves its bounds (or stop).");
+
+    TableSchema& t = s.addTable("temperature", "Initial temperature and boundary conditions.");
+    t.addFloat("initial", 0, "Initial temperature everywhere.").min(-1e6).max(1e6);
+    t.addFloat("ambient", 0, "Ambient temperature of Newton cooling.").min(-1e6).max(1e6);
+    t.addFloat("cooling_rate", 0, "Newton cooling: ∂T/∂t gains −rate·(T − ambient).")
+        .units("1/s")
+        .min(0)
+        .max(1e9);
+    t.addFloat("cold", 0, "Temperature of the cold sides.").min(-1e6).max(1e6);
+    for (const char* side : {"x_min", "x_max", "y_min", "y_max"})
+        t.addEnum(side, {"insulated", "cold"}, "insulated",
+                  "This side: zero heat flux, or held at `cold` (a cold contact).");
+    t.addFloat("cold_seed_width", 0, "Freeze a strip this wide along each cold side at t = 0.")
+        .units("m")
+        .min(0)
+        .max(kMaxLength);
+
+    TableSchema& o = s.addTable("orientation", "The prescribed lattice orientation θ_ori.");
+    o.addEnum("kind", {"uniform", "spiral_log", "spiral_linear", "file"}, "uniform",
+              "\"uniform\": θ0; \"spiral_log\": θ0 + rate·ln(r/dx); \"spiral_linear\": "
+              "θ0 + rate·r; \"file\": the float grid `orientation` (radians) of a VDB file, "
+              "voxel (i, j, 0) for cell (i, j).");
+    o.addFloat("angle", 0, "θ0: the direction of the first arm.").units("deg").min(-360).max(360);
+    o.addFloat("rate", 0, "Spiral rate: radians per e-fold of r, or per metre (spiral_linear).")
+        .min(-1e6)
+        .max(1e6);
+    o.addVec3("center", {0, 0, 0}, "Spiral centre (z ignored).").units("m");
+    o.addPath("file", "", "VDB file for kind = \"file\".");
+
+    TableSchema& seeds = s.addTableArray("seeds", "Nucleation seeds: solid discs at t = 0.");
+    seeds.addVec3("center", {0, 0, 0}, "Centre (z ignored).").units("m");
+    seeds.addFloat("radius", 0.134, "Radius.").units("m").above(0).max(kMaxLength);
+}
+
 TableSchema buildRimeSchema() {
     TableSchema root("", "Keys outside any `[section]`.");
     declareTopLevel(root);
@@ -251,6 +466,7 @@ TableSchema buildRimeSchema() {
     declareCamera(root);
     declareRender(root);
     declareGranular(root);
+    declareDendrite(root);
     root.checkDefaults();
     return root;
 }

@@ -1,5 +1,5 @@
 // rime bench: the Google Benchmark suites linked into this binary (engine
-// primitives, neighbour search; later the renderer and solvers). Quote
+// primitives, neighbour search, the granular solver, the renderer). Quote
 // ratios between rows of one run: these machines are noisy.
 #include <string>
 #include <vector>
@@ -55,7 +55,7 @@ Runner addBenchCommand(CLI::App& root) {
     auto s = std::make_shared<State>();
     addCommonOptions(*cmd, s->common);
     cmd->add_option("filter", s->filter,
-                    "Regular expression (case-insensitive) selecting benchmarks: granular, hashgrid, 'cuda'");
+                    "Regular expression (case-insensitive) selecting benchmarks: granular, hashgrid, render, 'cuda'");
     cmd->add_flag("--list", s->list, "List the benchmarks and exit");
     cmd->add_option("--benchmark", s->extra,
                     "Pass an option to Google Benchmark, e.g. --benchmark=--benchmark_format=json")

@@ -74,10 +74,12 @@ Runner addRenderCommand(CLI::App& root) {
             throw InputError(sceneValueError(sc, "render.output", e.what()));
         }
 
-        // The scene is static for now: one BVH serves every frame, and every frame uses the
+        // The geometry is static: one BVH serves every frame, and every frame uses the
         // scene's seed (noise does not crawl across a static shot; Cycles' default too).
+        // Procedural attributes (thickness fields) follow the frame time f / frame_rate.
         const render::SceneDesc desc = render::sceneDescFromScene(sc);
-        const render::RenderScene scene(desc, sc.getString("render.embree_config"));
+        render::RenderScene scene(desc, sc.getString("render.embree_config"));
+        const double frameRate = sc.getFloat("scene.frame_rate");
         render::RenderSettings settings = render::renderSettingsFromScene(sc);
         settings.threads = s->common.threads;
         settings.showProgress = !s->common.quiet;
@@ -94,6 +96,7 @@ Runner addRenderCommand(CLI::App& root) {
                 continue;
             }
             interrupter.poll();
+            scene.setTime(frame / frameRate);
             const render::RenderImage image = render::renderImage(scene, settings);
             io::MetaMap extra;
             extra["rime/frame"] = static_cast<int64_t>(frame);

@@ -18,5 +18,8 @@ Runner addBenchCommand(CLI::App& root);
 Runner addScatterCommand(CLI::App& root);
 Runner addGranularCommand(CLI::App& root);
 Runner addRenderCommand(CLI::App& root);
+Runner addEnvmapCommand(CLI::App& root);
+Runner addSimCommand(CLI::App& root);
+Runner addAnalyzeCommand(CLI::App& root);
 
 }  // namespace rime::cli

@@ -43,6 +43,9 @@ int main(int argc, char** argv) {
     add(addScatterCommand);
     add(addGranularCommand);
     add(addRenderCommand);
+    add(addEnvmapCommand);
+    add(addSimCommand);
+    add(addAnalyzeCommand);
 
     try {
         app.parse(argc, argv);

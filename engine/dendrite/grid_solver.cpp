@@ -1,0 +1,296 @@
+// Compiled by nvcc in CUDA builds (every dendrite/*.cpp is an XPU source).
+#include "dendrite/grid_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "core/parallel.h"
+#include "core/rng.h"
+#include "dendrite/grid_stencil.h"
+#include "dendrite/physics.h"
+
+namespace rime::dendrite {
+
+namespace {
+
+// ζ may overshoot [0, 1] slightly near a sharp seed; beyond this it is an instability.
+constexpr double kZetaLow = -0.5, kZetaHigh = 1.5;
+constexpr int kMaxReductions = 10;  // the guard gives up below 2^-10 of the starting step
+
+void validate(const GridSetup& s) {
+    auto fail = [](const std::string& what) { throw InputError("dendrite: " + what); };
+    if (s.nx < 3 || s.ny < 3) fail("the grid needs at least 3 × 3 cells");
+    if (!(s.dx > 0) || !std::isfinite(s.dx)) fail("dx must be positive");
+    const Physics& p = s.physics;
+    if (p.j < 1 || p.j > 32) fail("j must be in [1, 32]");
+    if (!(p.mZeta > 0)) fail("M_zeta must be positive");
+    if (!(p.a >= 0) || !(p.mOri >= 0)) fail("a and M_ori must be >= 0");
+    if (!(p.epsBar > 0)) fail("eps_bar must be positive");
+    if (!(p.alpha > 0 && p.alpha < 1)) fail("alpha must be in (0, 1)");
+    if (!(p.beta > 0)) fail("beta must be positive");
+    if (!(s.safety > 0 && s.safety <= 1)) fail("safety must be in (0, 1]");
+    if (s.guardInterval < 1) fail("guard interval must be >= 1");
+    if (s.orientation.kind == OrientationKind::Field &&
+        s.orientation.field.size() != static_cast<size_t>(s.nx) * static_cast<size_t>(s.ny))
+        fail("the orientation field has " + std::to_string(s.orientation.field.size()) +
+             " values for " + std::to_string(s.nx) + " × " + std::to_string(s.ny) + " cells");
+}
+
+double initialOrientation(const GridSetup& s, double x, double y, size_t cell) {
+    const OrientationSpec& o = s.orientation;
+    const double r = std::hypot(x - o.cx, y - o.cy);
+    switch (o.kind) {
+        case OrientationKind::SpiralLog:
+            // Clamped at half a cell so the centre cell gets a finite angle.
+            return o.angle + o.k * std::log(std::max(r, 0.5 * s.dx) / s.dx);
+        case OrientationKind::SpiralLinear: return o.angle + o.k * r;
+        case OrientationKind::Field: return o.field[cell];
+        case OrientationKind::Uniform:
+        default: return o.angle;
+    }
+}
+
+bool isCold(const Thermal& t, Side side) {
+    switch (side) {
+        case Side::XMin: return t.xMin == Boundary::Cold;
+        case Side::XMax: return t.xMax == Boundary::Cold;
+        case Side::YMin: return t.yMin == Boundary::Cold;
+        default: return t.yMax == Boundary::Cold;
+    }
+}
+
+}  // namespace
+
+GridSolver::GridSolver(core::Device device, GridSetup setup)
+    : mDevice(device), mSetup(std::move(setup)) {
+    validate(mSetup);
+    const Physics& p = mSetup.physics;
+    // Model no more than the scene needs: θ_ori stays as prescribed without a mobility or
+    // anything that could move it.
+    mEvolveOri = p.mOri > 0 && (p.J != 0 || p.delta != 0);
+    mLimits = stabilityLimits(p, mSetup.thermal, mSetup.dx, mEvolveOri);
+    mDt = mSetup.timeStep > 0 ? mSetup.timeStep : mSetup.safety * mLimits.limit();
+    if (mSetup.timeStep > mLimits.limit())
+        core::logWarning("dendrite: time_step ", mSetup.timeStep, " exceeds the stability limit ",
+                         mLimits.limit(), mSetup.guard ? "; the guard will reduce it if needed"
+                                                       : " and the guard is off");
+
+    const int nx = mSetup.nx, ny = mSetup.ny;
+    const size_t n = static_cast<size_t>(nx) * static_cast<size_t>(ny);
+    std::vector<double> zeta(n, 0.0), T(n, mSetup.thermal.initialTemperature), ori(n, 0.0);
+    const Thermal& th = mSetup.thermal;
+    const double w = mSetup.coldSeedWidth;
+    const double halfX = 0.5 * nx * mSetup.dx, halfY = 0.5 * ny * mSetup.dx;
+    for (int j = 0; j < ny; ++j) {
+        for (int i = 0; i < nx; ++i) {
+            const size_t c = static_cast<size_t>(i) + static_cast<size_t>(nx) * j;
+            const double x = cellCoord(i, nx, mSetup.dx), y = cellCoord(j, ny, mSetup.dx);
+            bool solid = false;
+            for (const Seed& s : mSetup.seeds)
+                if ((x - s.x) * (x - s.x) + (y - s.y) * (y - s.y) < s.radius * s.radius)
+                    solid = true;
+            if (w > 0) {
+                solid = solid || (isCold(th, Side::XMin) && x + halfX < w) ||
+                        (isCold(th, Side::XMax) && halfX - x < w) ||
+                        (isCold(th, Side::YMin) && y + halfY < w) ||
+                        (isCold(th, Side::YMax) && halfY - y < w);
+            }
+            zeta[c] = solid ? 1.0 : 0.0;
+            ori[c] = initialOrientation(mSetup, x, y, c);
+        }
+    }
+    const int64_t cells = static_cast<int64_t>(n);
+    mZeta = core::Buffer<double>::fromHost(device, zeta);
+    mT = core::Buffer<double>::fromHost(device, T);
+    mOri = core::Buffer<double>::fromHost(device, ori);
+    mZetaNext = core::Buffer<double>(device, cells);
+    mTNext = core::Buffer<double>(device, cells);
+    mE2 = core::Buffer<double>(device, cells);
+    mP = core::Buffer<double>(device, cells);
+    mQ = core::Buffer<double>(device, cells);
+    if (mEvolveOri) {
+        mOriNext = core::Buffer<double>(device, cells);
+        mTorque = core::Buffer<double>(device, cells);
+    }
+    if (p.J != 0) mOriNorm = core::Buffer<double>(device, cells);
+    // The largest |T| the model can reach: the initial, boundary and ambient temperatures
+    // plus the latent heat of freezing everything (twice over, for overshoot).
+    mTBound = std::max({std::abs(th.initialTemperature), std::abs(th.ambientTemperature),
+                        std::abs(th.coldTemperature), std::abs(p.Te)}) +
+              2.0 * std::abs(p.K) + 1.0;
+}
+
+namespace detail {
+
+// Device pointers of one substep (a free function: nvcc's extended lambdas cannot live in
+// private members).
+struct SubstepFields {
+    const double* zeta;
+    const double* T;
+    const double* ori;
+    double *e2, *P, *Q, *torque, *oriNorm;  // scratch; torque/oriNorm null when unused
+    double *zetaNext, *TNext, *oriNext;     // oriNext null when θ_ori is not evolved
+};
+
+void gridSubstep(core::Device device, StencilGrid g, Physics p, Thermal th, uint64_t seed,
+                 uint64_t step, double dt, SubstepFields f) {
+    const int64_t n = static_cast<int64_t>(g.nx) * g.ny;
+    const double* zeta = f.zeta;
+    const double* T = f.T;
+    const double* ori = f.ori;
+    double* e2 = f.e2;
+    double* P = f.P;
+    double* Q = f.Q;
+    double* torque = f.torque;
+    double* oriNorm = f.oriNorm;
+    core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t c) {
+        const int i = static_cast<int>(c % g.nx), j = static_cast<int>(c / g.nx);
+        const CellGradient gz = centralGradient(zeta, g, i, j);
+        const double tj = p.j * ori[c];
+        const Anisotropy an = anisotropy(p, gz.x, gz.y, cos(tj), sin(tj));
+        e2[c] = an.eps * an.eps;
+        P[c] = an.eps * an.epsDeriv * gz.y;
+        Q[c] = an.eps * an.epsDeriv * gz.x;
+        if (torque) torque[c] = orientationTorque(an, gz.x, gz.y);
+        if (oriNorm) {
+            const CellGradient go = wrappedGradient(ori, g, i, j, p.j);
+            oriNorm[c] = sqrt(go.x * go.x + go.y * go.y);
+        }
+    });
+
+    double* zetaNext = f.zetaNext;
+    double* TNext = f.TNext;
+    double* oriNext = f.oriNext;
+    core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t c) {
+        const int i = static_cast<int>(c % g.nx), j = static_cast<int>(c / g.nx);
+        const double zc = zeta[c];
+        const double div = anisotropicDivergence(zeta, e2, P, Q, g, i, j);
+        const double chi =
+            p.noise != 0 ? core::CounterRng(seed, static_cast<uint64_t>(c), step).nextDouble() - 0.5
+                         : 0.0;
+        const double gradOri = oriNorm ? oriNorm[c] : 0.0;
+        const double zn = zc + dt * phaseRate(p, div, phaseReaction(p, zc, T[c], gradOri, chi));
+        zetaNext[c] = zn;
+        const double lapT = thermalLaplacian(T, th, g, i, j);
+        TNext[c] = T[c] + dt * (p.a * lapT + newtonCooling(th, T[c])) + p.K * (zn - zc);
+        if (oriNext) {
+            const double tv = p.J != 0 ? p.J * tvDivergence(ori, zeta, oriNorm, g, i, j, p) : 0.0;
+            oriNext[c] = ori[c] + dt * p.mOri * (tv + torque[c]);
+        }
+    });
+}
+
+// Cells outside the guard's bounds (a free function for the same nvcc reason).
+int64_t countOutOfBounds(core::Device device, int64_t n, const double* zeta, const double* T,
+                         const double* ori, double tBound) {
+    return core::Reduce(
+        device, n, int64_t{0},
+        RIME_XPU_LAMBDA(int64_t c)->int64_t {
+            const double z = zeta[c], t = T[c], o = ori[c];
+            const bool ok = z >= kZetaLow && z <= kZetaHigh && t >= -tBound && t <= tBound &&
+                            o - o == 0.0;  // o - o is NaN for NaN and ±inf
+            return ok ? 0 : 1;
+        },
+        RIME_XPU_LAMBDA(int64_t x, int64_t y)->int64_t { return x + y; });
+}
+
+}  // namespace detail
+
+void GridSolver::substep(double dt) {
+    const bool evolveOri = mEvolveOri;
+    const bool needOriNorm = mSetup.physics.J != 0;
+    detail::SubstepFields f{mZeta.data(),
+                            mT.data(),
+                            mOri.data(),
+                            mE2.data(),
+                            mP.data(),
+                            mQ.data(),
+                            evolveOri ? mTorque.data() : nullptr,
+                            needOriNorm ? mOriNorm.data() : nullptr,
+                            mZetaNext.data(),
+                            mTNext.data(),
+                            evolveOri ? mOriNext.data() : nullptr};
+    detail::gridSubstep(mDevice, StencilGrid{mSetup.nx, mSetup.ny, mSetup.dx}, mSetup.physics,
+                        mSetup.thermal, mSetup.seed, mStep, dt, f);
+    std::swap(mZeta, mZetaNext);
+    std::swap(mT, mTNext);
+    if (evolveOri) std::swap(mOri, mOriNext);
+}
+
+bool GridSolver::withinBounds() const {
+    return detail::countOutOfBounds(mDevice, mZeta.size(), mZeta.data(), mT.data(), mOri.data(),
+                                    mTBound) == 0;
+}
+
+void GridSolver::saveCheckpoint() {
+    mZetaSave = mZeta.to(mDevice);
+    mTSave = mT.to(mDevice);
+    mOriSave = mOri.to(mDevice);
+    mTimeSave = mTime;
+    mStepSave = mStep;
+}
+
+void GridSolver::restoreCheckpoint() {
+    mZeta = mZetaSave.to(mDevice);
+    mT = mTSave.to(mDevice);
+    mOri = mOriSave.to(mDevice);
+    mTime = mTimeSave;
+    mStep = mStepSave;
+}
+
+void GridSolver::advanceTo(double target, const core::Interrupter* interrupter) {
+    if (target < mTime) throw Error("dendrite: cannot step back in time");
+    while (mTime < target) {
+        const double start = mTime;
+        const double remaining = target - start;
+        // Equal substeps that land on the target exactly.
+        const double count = std::ceil(remaining / mDt * (1.0 - 1e-12));
+        const int64_t nSub = std::max<int64_t>(1, static_cast<int64_t>(count));
+        const double dt = remaining / static_cast<double>(nSub);
+        const int64_t chunk = std::min<int64_t>(nSub, mSetup.guardInterval);
+        if (mSetup.guard) saveCheckpoint();
+        for (int64_t k = 0; k < chunk; ++k) {
+            substep(dt);
+            ++mStep;
+        }
+        mTime = chunk == nSub ? target : start + dt * static_cast<double>(chunk);
+        if (mSetup.guard && !withinBounds()) {
+            restoreCheckpoint();
+            if (++mReductions > kMaxReductions)
+                throw Error("dendrite: the fields became non-finite or left their bounds "
+                            "(zeta in [-0.5, 1.5], |T| <= " + std::to_string(mTBound) +
+                            ") at t = " + std::to_string(start) + " even with the substep cut "
+                            "to " + std::to_string(dt) + " s (stability limit " +
+                            std::to_string(mLimits.limit()) + " s); check time_step and the "
+                            "physics parameters");
+            mDt = 0.5 * dt;
+            core::logWarning("dendrite: unstable at t = ", start, "; substep halved to ", mDt,
+                             " s (stability limit ", mLimits.limit(), " s)");
+        }
+        if (interrupter) interrupter->poll();
+    }
+}
+
+GridFields GridSolver::fields() const {
+    GridFields f;
+    f.nx = mSetup.nx;
+    f.ny = mSetup.ny;
+    f.dx = mSetup.dx;
+    f.zeta = mZeta.toHost();
+    f.T = mT.toHost();
+    f.orientation = mOri.toHost();
+    return f;
+}
+
+double GridSolver::enthalpySum() const {
+    const std::vector<double> zeta = mZeta.toHost(), T = mT.toHost();
+    const double K = mSetup.physics.K;
+    double sum = 0.0;
+    for (size_t c = 0; c < zeta.size(); ++c) sum += T[c] - K * zeta[c];
+    return sum;
+}
+
+}  // namespace rime::dendrite

@@ -1,0 +1,171 @@
+// The grid solver's invariants: conservation of Σ(T − Kζ), the stability guard, determinism
+// across CPU thread counts, and CPU/CUDA agreement.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "dendrite/grid_solver.h"
+#include "kobayashi.h"
+#include "support/devices.h"
+
+namespace {
+
+using namespace rime::dendrite;
+using rime::core::Device;
+
+class ThreadCountScope {
+public:
+    explicit ThreadCountScope(int threads) : mSaved(rime::core::threadCount()) {
+        rime::core::setThreadCount(threads);
+    }
+    ~ThreadCountScope() { rime::core::setThreadCount(mSaved); }
+
+private:
+    int mSaved;
+};
+
+double solidShare(const GridFields& f) {
+    size_t solid = 0;
+    for (double z : f.zeta) solid += z > 0.5;
+    return static_cast<double>(solid) / static_cast<double>(f.zeta.size());
+}
+
+class GridSolverTest : public ::testing::TestWithParam<Device> {};
+
+// ∂T/∂t = a∇²T + K∂ζ/∂t with zero-flux sides: d/dt Σ(T − Kζ) = a Σ∇²T = 0, exactly in the
+// flux form up to rounding.
+TEST_P(GridSolverTest, InsulatedNoiseFreeConservesEnthalpy) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    GridSetup s = reference::kobayashiSetup(6, 96);
+    s.physics.noise = 0.0;
+    s.seeds = {Seed{-0.4, 0.2, 0.15}, Seed{0.5, -0.3, 0.2}};
+    GridSolver solver(GetParam(), s);
+    const double before = solver.enthalpySum();
+    const GridFields f0 = solver.fields();
+    solver.advanceTo(0.08);
+    const GridFields f1 = solver.fields();
+    double scale = 0.0;  // Σ(|T| + Kζ): the size of the terms whose rounding accumulates
+    for (size_t c = 0; c < f1.zeta.size(); ++c) scale += std::abs(f1.T[c]) + s.physics.K * f1.zeta[c];
+    const double share = solidShare(f1);
+    ASSERT_GT(share, 3.0 * solidShare(f0)) << "the crystals must actually grow";
+    const double drift = std::abs(solver.enthalpySum() - before);
+    std::printf("  %llu substeps, solid %.3f, |drift| %.3g of scale %.3g\n",
+                static_cast<unsigned long long>(solver.substeps()), share, drift, scale);
+    // Rounding only: ~1e-16 per cell and substep, over ~1e4 cells and ~500 substeps.
+    EXPECT_LT(drift, 1e-10 * scale);
+}
+
+// Newton cooling and a cold side do change the invariant (a check that the test above can
+// tell a leak).
+TEST_P(GridSolverTest, ColdSideBreaksTheInvariant) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    GridSetup s = reference::kobayashiSetup(6, 48);
+    s.physics.noise = 0.0;
+    s.thermal.xMin = Boundary::Cold;
+    s.thermal.coldTemperature = -1.0;
+    GridSolver solver(GetParam(), s);
+    const double before = solver.enthalpySum();
+    solver.advanceTo(0.02);
+    EXPECT_LT(solver.enthalpySum(), before - 1.0);
+}
+
+TEST_P(GridSolverTest, GuardRescuesAStepBeyondTheLimit) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    GridSetup s = reference::kobayashiSetup(6, 64);
+    const double limit = GridSolver(GetParam(), s).limits().limit();
+    s.timeStep = 3.0 * limit;
+
+    GridSetup unguarded = s;
+    unguarded.guard = false;
+    GridSolver bad(GetParam(), unguarded);
+    bad.advanceTo(0.03);
+    EXPECT_FALSE(bad.withinBounds()) << "3x the stability limit should blow up";
+
+    GridSolver guarded(GetParam(), s);
+    guarded.advanceTo(0.03);
+    EXPECT_TRUE(guarded.withinBounds());
+    EXPECT_GE(guarded.guardReductions(), 1);
+    EXPECT_LE(guarded.stepInForce(), limit);
+
+    GridSolver automatic(GetParam(), reference::kobayashiSetup(6, 64));
+    automatic.advanceTo(0.03);
+    EXPECT_EQ(automatic.guardReductions(), 0);
+    EXPECT_NEAR(solidShare(guarded.fields()), solidShare(automatic.fields()), 0.01);
+}
+
+TEST_P(GridSolverTest, GuardGivesUpWithAMessage) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    GridSetup s = reference::kobayashiSetup(6, 32);
+    s.physics.Te = std::nan("");  // no step size can make this finite
+    GridSolver solver(GetParam(), s);
+    try {
+        solver.advanceTo(0.01);
+        FAIL() << "expected an error";
+    } catch (const rime::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("non-finite"), std::string::npos) << e.what();
+    }
+}
+
+TEST_P(GridSolverTest, OrientationIsOnlyEvolvedWhenItCanMove) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    GridSetup s = reference::kobayashiSetup(6, 32);
+    EXPECT_FALSE(GridSolver(GetParam(), s).evolvesOrientation());
+    EXPECT_TRUE(std::isinf(GridSolver(GetParam(), s).limits().orientation));
+    s.physics.mOri = 100.0;
+    EXPECT_TRUE(GridSolver(GetParam(), s).evolvesOrientation());
+}
+
+TEST(GridSolverCpu, BitIdenticalForOneAndTwoThreads) {
+    GridSetup s = reference::kobayashiSetup(5, 80);
+    s.physics.mOri = 50.0;  // exercise the orientation flow too
+    s.physics.J = 1e-4;
+    GridFields one, two;
+    {
+        ThreadCountScope scope(1);
+        GridSolver solver(Device::Cpu, s);
+        solver.advanceTo(0.03);
+        one = solver.fields();
+    }
+    {
+        ThreadCountScope scope(2);
+        GridSolver solver(Device::Cpu, s);
+        solver.advanceTo(0.03);
+        two = solver.fields();
+    }
+    ASSERT_EQ(one.zeta.size(), two.zeta.size());
+    EXPECT_EQ(std::memcmp(one.zeta.data(), two.zeta.data(), one.zeta.size() * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(one.T.data(), two.T.data(), one.T.size() * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(one.orientation.data(), two.orientation.data(),
+                          one.orientation.size() * sizeof(double)), 0);
+}
+
+// CPU and CUDA differ by FMA contraction only; over a short run the fields agree closely.
+TEST(GridSolverCuda, AgreesWithCpu) {
+    RIME_REQUIRE_DEVICE(Device::Cuda);
+    if (!rime::core::cudaCompiled()) GTEST_SKIP() << "built without CUDA";
+    GridSetup s = reference::kobayashiSetup(6, 64);
+    s.physics.mOri = 50.0;
+    s.physics.J = 1e-4;
+    GridSolver cpu(Device::Cpu, s), gpu(Device::Cuda, s);
+    cpu.advanceTo(0.01);
+    gpu.advanceTo(0.01);
+    ASSERT_EQ(cpu.substeps(), gpu.substeps());
+    const GridFields a = cpu.fields(), b = gpu.fields();
+    double dz = 0, dT = 0, dO = 0;
+    for (size_t c = 0; c < a.zeta.size(); ++c) {
+        dz = std::max(dz, std::abs(a.zeta[c] - b.zeta[c]));
+        dT = std::max(dT, std::abs(a.T[c] - b.T[c]));
+        dO = std::max(dO, std::abs(a.orientation[c] - b.orientation[c]));
+    }
+    std::printf("  max |diff|: zeta %.3g, T %.3g, orientation %.3g\n", dz, dT, dO);
+    EXPECT_LT(dz, 1e-9);
+    EXPECT_LT(dT, 1e-9);
+    EXPECT_LT(dO, 1e-9);
+}
+
+RIME_INSTANTIATE_DEVICES(GridSolverTest);
+
+}  // namespace

@@ -1,0 +1,217 @@
+// rime analyze dendrite CACHE: measures a dendrite cache (a directory of dendrite.####.vdb
+// from `rime sim`, or one such file) with engine/dendrite/analysis.h: solid fraction against
+// time, tip speed, and per seed the arm count, j-fold symmetry score and branchiness. Prints
+// a table and writes JSON (CACHE/analysis.json by default).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/interrupt.h"
+#include "core/log.h"
+#include "dendrite/analysis.h"
+#include "exit_codes.h"
+#include "io/vdb.h"
+#include "options.h"
+
+namespace rime::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SeedAt {
+    double x, y, r;
+};
+
+struct FrameMetrics {
+    std::string file;
+    double time = 0;
+    double solidFraction = 0, branchiness = 0, frontLength = 0;
+    std::vector<dendrite::FrontSpectrum> fronts;  // one per seed
+};
+
+template <typename T>
+T metaAs(const io::MetaMap& m, const std::string& key, const std::string& path) {
+    const auto it = m.find(key);
+    if (it == m.end())
+        throw InputError(path + ": no metadata \"" + key + "\"; not a `rime sim` dendrite cache");
+    if (const auto* v = std::get_if<T>(&it->second)) return *v;
+    throw InputError(path + ": metadata \"" + key + "\" has an unexpected type");
+}
+
+std::vector<SeedAt> parseSeeds(const std::string& text) {
+    std::vector<SeedAt> seeds;
+    std::istringstream is(text);
+    std::string item;
+    while (std::getline(is, item, ';')) {
+        std::istringstream s(item);
+        SeedAt a{};
+        if (s >> a.x >> a.y >> a.r) seeds.push_back(a);
+    }
+    return seeds;
+}
+
+// The phase grid of one cache file on the full simulation grid (voxels the file left out
+// as background are liquid).
+dendrite::PhaseImage readPhase(const std::string& path, const io::MetaMap& meta) {
+    const io::FloatGrid g = io::readFloatGrid(path, "phase");
+    dendrite::PhaseImage img;
+    img.nx = static_cast<int>(metaAs<int64_t>(meta, "dendrite_nx", path));
+    img.ny = static_cast<int>(metaAs<int64_t>(meta, "dendrite_ny", path));
+    img.dx = metaAs<double>(meta, "dendrite_dx", path);
+    img.x0 = (0.5 - 0.5 * img.nx) * img.dx;
+    img.y0 = (0.5 - 0.5 * img.ny) * img.dx;
+    img.zeta.assign(static_cast<size_t>(img.nx) * static_cast<size_t>(img.ny), 0.0);
+    for (int j = 0; j < img.ny; ++j)
+        for (int i = 0; i < img.nx; ++i)
+            img.zeta[static_cast<size_t>(i) + static_cast<size_t>(img.nx) * j] = g.sample(i, j, 0);
+    return img;
+}
+
+std::vector<std::string> cacheFiles(const std::string& cache) {
+    std::vector<std::string> files;
+    std::error_code ec;
+    if (fs::is_directory(cache, ec)) {
+        for (const auto& e : fs::directory_iterator(cache, ec)) {
+            const std::string name = e.path().filename().string();
+            if (name.rfind("dendrite.", 0) == 0 && e.path().extension() == ".vdb")
+                files.push_back(e.path().string());
+        }
+        std::sort(files.begin(), files.end());
+    } else if (fs::is_regular_file(cache, ec)) {
+        files.push_back(cache);
+    }
+    if (files.empty())
+        throw InputError(cache + ": no dendrite.*.vdb files (write them with `rime sim`)");
+    return files;
+}
+
+std::string num(double v) {
+    if (!std::isfinite(v)) return "null";
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
+}
+
+}  // namespace
+
+Runner addAnalyzeCommand(CLI::App& root) {
+    auto* cmd = root.add_subcommand("analyze", "Measure simulation caches");
+    cmd->require_subcommand(1);
+    auto* dd = cmd->add_subcommand(
+        "dendrite", "Solid fraction, tip speed, arm count, j-fold symmetry and branchiness of a "
+                    "dendrite cache");
+    struct State {
+        CommonOptions common;
+        std::string cache;
+        std::string json;
+    };
+    auto s = std::make_shared<State>();
+    dd->add_option("cache", s->cache, "Directory of dendrite.####.vdb (or one file)")
+        ->required();
+    dd->add_option("--json", s->json, "JSON output (default CACHE/analysis.json)");
+    addCommonOptions(*dd, s->common);
+
+    return [s]() -> int {
+        applyCommonOptions(s->common);
+        const std::vector<std::string> files = cacheFiles(s->cache);
+        core::Interrupter interrupter;
+        std::vector<FrameMetrics> frames;
+        std::vector<SeedAt> seeds;
+        int j = 0;
+        for (const std::string& path : files) {
+            interrupter.poll();
+            const io::MetaMap meta = io::readVdbFileMetadata(path);
+            FrameMetrics m;
+            m.file = fs::path(path).filename().string();
+            m.time = metaAs<double>(meta, "rime_time", path);
+            j = static_cast<int>(metaAs<int64_t>(meta, "dendrite_j", path));
+            seeds = parseSeeds(metaAs<std::string>(meta, "dendrite_seeds", path));
+            const dendrite::PhaseImage img = readPhase(path, meta);
+            m.solidFraction = dendrite::solidFraction(img);
+            m.frontLength = dendrite::frontLength(img);
+            m.branchiness = dendrite::branchiness(img);
+            const double extent = std::hypot(img.nx * img.dx, img.ny * img.dx);
+            for (size_t k = 0; k < seeds.size(); ++k) {
+                // A seed's front is looked for in its half of the way to any other seed.
+                double reach = extent;
+                for (size_t l = 0; l < seeds.size(); ++l)
+                    if (l != k)
+                        reach = std::min(reach, 0.5 * std::hypot(seeds[l].x - seeds[k].x,
+                                                                 seeds[l].y - seeds[k].y));
+                m.fronts.push_back(dendrite::frontSpectrum(img, seeds[k].x, seeds[k].y, reach));
+            }
+            frames.push_back(std::move(m));
+        }
+        std::sort(frames.begin(), frames.end(),
+                  [](const FrameMetrics& a, const FrameMetrics& b) { return a.time < b.time; });
+        std::vector<double> times;
+        for (const auto& f : frames) times.push_back(f.time);
+        std::vector<std::vector<double>> tipSpeed;
+        for (size_t k = 0; k < seeds.size(); ++k) {
+            std::vector<double> tip;
+            for (const auto& f : frames) tip.push_back(f.fronts[k].tipRadius);
+            tipSpeed.push_back(dendrite::timeDerivative(times, tip));
+        }
+
+        std::printf("dendrite cache %s: %zu frames, j = %d, %zu seeds\n", s->cache.c_str(),
+                    frames.size(), j, seeds.size());
+        std::printf("%10s %8s %12s", "time (s)", "solid", "branchiness");
+        for (size_t k = 0; k < seeds.size(); ++k)
+            std::printf("  | seed %zu: %8s %10s %4s %6s", k, "tip (m)", "tip (m/s)", "arms",
+                        "score");
+        std::printf("\n");
+        for (size_t n = 0; n < frames.size(); ++n) {
+            const FrameMetrics& f = frames[n];
+            std::printf("%10.4g %8.4f %12.4f", f.time, f.solidFraction, f.branchiness);
+            for (size_t k = 0; k < seeds.size(); ++k)
+                std::printf("  |         %8.4f %10.4g %4d %6.3f", f.fronts[k].tipRadius,
+                            tipSpeed[k][n], f.fronts[k].armCount,
+                            dendrite::symmetryScore(f.fronts[k], j));
+            std::printf("\n");
+        }
+
+        std::ostringstream os;
+        os << "{\n  \"cache\": \"" << s->cache << "\",\n  \"j\": " << j << ",\n  \"seeds\": [";
+        for (size_t k = 0; k < seeds.size(); ++k)
+            os << (k ? ", " : "") << "{\"x\": " << num(seeds[k].x) << ", \"y\": "
+               << num(seeds[k].y) << ", \"radius\": " << num(seeds[k].r) << "}";
+        os << "],\n  \"frames\": [\n";
+        for (size_t n = 0; n < frames.size(); ++n) {
+            const FrameMetrics& f = frames[n];
+            os << "    {\"file\": \"" << f.file << "\", \"time\": " << num(f.time)
+               << ", \"solid_fraction\": " << num(f.solidFraction)
+               << ", \"front_length\": " << num(f.frontLength)
+               << ", \"branchiness\": " << num(f.branchiness) << ", \"seeds\": [";
+            for (size_t k = 0; k < seeds.size(); ++k) {
+                const auto& fr = f.fronts[k];
+                os << (k ? ", " : "") << "{\"tip_radius\": " << num(fr.tipRadius)
+                   << ", \"mean_radius\": " << num(fr.meanRadius)
+                   << ", \"tip_speed\": " << num(tipSpeed[k][n])
+                   << ", \"arm_count\": " << fr.armCount
+                   << ", \"symmetry_score\": " << num(dendrite::symmetryScore(fr, j))
+                   << ", \"arm_angle_deg\": " << num(dendrite::armAngle(fr, j) * 180.0 / M_PI)
+                   << "}";
+            }
+            os << "]}" << (n + 1 < frames.size() ? "," : "") << "\n";
+        }
+        os << "  ]\n}\n";
+        std::string out = s->json;
+        if (out.empty())
+            out = (fs::is_directory(s->cache) ? fs::path(s->cache)
+                                              : fs::path(s->cache).parent_path()) /
+                  "analysis.json";
+        core::writeFileAtomically(out, os.str());
+        core::logInfo("analyze: wrote ", out);
+        return kExitOk;
+    };
+}
+
+}  // namespace rime::cli

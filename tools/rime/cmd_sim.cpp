@@ -1,0 +1,222 @@
+// rime sim: run a scene's simulation and write its per-frame caches. For now the one
+// simulation is the flat-grid dendrite solver of a [dendrite] section (docs/dendrite.md):
+// frame f is the state at time f / scene.frame_rate, written as DIR/dendrite.####.vdb with
+// float grids `phase`, `temperature` and `orientation` (voxel (i, j, 0) = cell (i, j)).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "core/device.h"
+#include "core/error.h"
+#include "core/frames.h"
+#include "core/interrupt.h"
+#include "core/log.h"
+#include "core/progress.h"
+#include "dendrite/grid_solver.h"
+#include "dendrite/grid_stencil.h"
+#include "exit_codes.h"
+#include "io/vdb.h"
+#include "options.h"
+#include "rime/version.h"
+#include "scene_loading.h"
+
+namespace rime::cli {
+namespace {
+
+using dendrite::GridSetup;
+
+dendrite::Boundary boundaryOf(const std::string& s) {
+    return s == "cold" ? dendrite::Boundary::Cold : dendrite::Boundary::Insulated;
+}
+
+dendrite::OrientationKind orientationOf(const std::string& s) {
+    if (s == "spiral_log") return dendrite::OrientationKind::SpiralLog;
+    if (s == "spiral_linear") return dendrite::OrientationKind::SpiralLinear;
+    if (s == "file") return dendrite::OrientationKind::Field;
+    return dendrite::OrientationKind::Uniform;  // the schema admits only these four
+}
+
+GridSetup setupFromScene(const scene::Scene& sc) {
+    GridSetup g;
+    dendrite::Physics& p = g.physics;
+    p.j = static_cast<int>(sc.getInt("dendrite.j"));
+    p.mZeta = sc.getFloat("dendrite.M_zeta");
+    p.K = sc.getFloat("dendrite.K");
+    p.a = sc.getFloat("dendrite.a");
+    p.mOri = sc.getFloat("dendrite.M_ori");
+    p.epsBar = sc.getFloat("dendrite.eps_bar");
+    p.delta = sc.getFloat("dendrite.delta");
+    p.alpha = sc.getFloat("dendrite.alpha");
+    p.gamma = sc.getFloat("dendrite.gamma");
+    p.Te = sc.getFloat("dendrite.T_e");
+    p.J = sc.getFloat("dendrite.J");
+    p.beta = sc.getFloat("dendrite.beta");
+    p.noise = sc.getFloat("dendrite.noise");
+    g.nx = static_cast<int>(sc.getInt("dendrite.nx"));
+    g.ny = static_cast<int>(sc.getInt("dendrite.ny"));
+    g.dx = sc.getFloat("dendrite.dx");
+    g.timeStep = sc.getFloat("dendrite.time_step");
+    g.safety = sc.getFloat("dendrite.safety");
+    g.guard = sc.getBool("dendrite.guard");
+    g.seed = static_cast<uint64_t>(sc.getInt("scene.seed"));
+
+    dendrite::Thermal& t = g.thermal;
+    t.initialTemperature = sc.getFloat("dendrite.temperature.initial");
+    t.ambientTemperature = sc.getFloat("dendrite.temperature.ambient");
+    t.coolingRate = sc.getFloat("dendrite.temperature.cooling_rate");
+    t.coldTemperature = sc.getFloat("dendrite.temperature.cold");
+    t.xMin = boundaryOf(sc.getString("dendrite.temperature.x_min"));
+    t.xMax = boundaryOf(sc.getString("dendrite.temperature.x_max"));
+    t.yMin = boundaryOf(sc.getString("dendrite.temperature.y_min"));
+    t.yMax = boundaryOf(sc.getString("dendrite.temperature.y_max"));
+    g.coldSeedWidth = sc.getFloat("dendrite.temperature.cold_seed_width");
+
+    dendrite::OrientationSpec& o = g.orientation;
+    o.kind = orientationOf(sc.getString("dendrite.orientation.kind"));
+    o.angle = sc.getFloat("dendrite.orientation.angle") * dendrite::kPi / 180.0;
+    o.k = sc.getFloat("dendrite.orientation.rate");
+    const core::Vec3d c = sc.getVec3("dendrite.orientation.center");
+    o.cx = c.x;
+    o.cy = c.y;
+    if (o.kind == dendrite::OrientationKind::Field) {
+        const std::string& path = sc.getString("dendrite.orientation.file");
+        if (path.empty())
+            throw InputError(sceneValueError(sc, "dendrite.orientation.file",
+                                             "kind = \"file\" needs a VDB file here"));
+        io::FloatGrid grid;
+        try {
+            grid = io::readFloatGrid(path, "orientation");
+        } catch (const IoError& e) {
+            throw InputError(sceneValueError(sc, "dendrite.orientation.file", e.what()));
+        }
+        o.field.resize(static_cast<size_t>(g.nx) * static_cast<size_t>(g.ny));
+        for (int jj = 0; jj < g.ny; ++jj)
+            for (int ii = 0; ii < g.nx; ++ii)
+                o.field[static_cast<size_t>(ii) + static_cast<size_t>(g.nx) * jj] =
+                    grid.sample(ii, jj, 0);
+    }
+    for (const scene::Table& s : sc.getTables("dendrite.seeds")) {
+        const core::Vec3d sp = s.getVec3("center");
+        g.seeds.push_back({sp.x, sp.y, s.getFloat("radius")});
+    }
+    return g;
+}
+
+std::string seedsText(const GridSetup& g) {
+    std::ostringstream os;
+    os.precision(17);
+    for (size_t k = 0; k < g.seeds.size(); ++k)
+        os << (k ? ";" : "") << g.seeds[k].x << ' ' << g.seeds[k].y << ' ' << g.seeds[k].radius;
+    return os.str();
+}
+
+io::FloatGrid gridOf(const char* name, const std::vector<double>& values, const GridSetup& g) {
+    io::FloatGrid out;
+    out.name = name;
+    out.voxelSize = g.dx;
+    out.origin = {dendrite::cellCoord(0, g.nx, g.dx), dendrite::cellCoord(0, g.ny, g.dx), 0.0};
+    out.resize({0, 0, 0}, {g.nx, g.ny, 1}, 0.0f);
+    for (size_t c = 0; c < values.size(); ++c) out.values[c] = static_cast<float>(values[c]);
+    return out;
+}
+
+}  // namespace
+
+Runner addSimCommand(CLI::App& root) {
+    auto* cmd = root.add_subcommand(
+        "sim", "Simulate a scene (its [dendrite] section) and write per-frame VDB caches");
+    struct State {
+        CommonOptions common;
+        std::string scene;
+        std::string output;
+    };
+    auto s = std::make_shared<State>();
+    cmd->add_option("scene", s->scene, "Scene file (.toml)")->required();
+    cmd->add_option("-o,--output", s->output, "Output directory (dendrite.####.vdb)")
+        ->required();
+    addCommonOptions(*cmd, s->common);
+
+    return [s]() -> int {
+        applyCommonOptions(s->common);
+        auto loaded = loadSceneForCommand(s->scene, s->common);
+        if (!loaded) return kExitBadInput;
+        const scene::Scene& sc = *loaded;
+        if (sc.location("dendrite").line == 0)
+            throw InputError(s->scene + ": nothing to simulate: the scene has no [dendrite] "
+                                        "section");
+        const core::Device device = core::parseDevice(sc.getString("scene.device"));
+        core::requireDevice(device);
+        std::vector<int> frames;
+        try {
+            frames = core::parseFrameRange(sc.getString("scene.frames"));
+        } catch (const InputError& e) {
+            throw InputError(sceneValueError(sc, "scene.frames", e.what()));
+        }
+        std::sort(frames.begin(), frames.end());
+        frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
+        if (frames.front() < 0)
+            throw InputError(sceneValueError(sc, "scene.frames",
+                                             "frames of a simulation start at 0 or later"));
+        const double frameRate = sc.getFloat("scene.frame_rate");
+        const GridSetup setup = setupFromScene(sc);
+        const core::FramePattern pattern(s->output + "/dendrite.####.vdb");
+
+        dendrite::GridSolver solver(device, setup);
+        const dendrite::StabilityLimits& lim = solver.limits();
+        core::logInfo("sim: dendrite grid ", setup.nx, " x ", setup.ny, ", j = ",
+                      setup.physics.j, ", ", frames.size(), " frames on ",
+                      core::describeDevice(device));
+        core::logInfo("sim: stability limits (s): phase ", lim.phase, ", thermal ", lim.thermal,
+                      ", orientation ", lim.orientation, "; substep ", solver.stepInForce(),
+                      solver.evolvesOrientation() ? "; orientation evolves"
+                                                  : "; orientation prescribed");
+        core::Interrupter interrupter;
+        core::ProgressReporter progress("sim", static_cast<int64_t>(frames.size()), "frames");
+        const auto start = std::chrono::steady_clock::now();
+        for (int frame : frames) {
+            const double time = frame / frameRate;
+            solver.advanceTo(time, &interrupter);
+            const dendrite::GridFields f = solver.fields();
+            io::VdbFile file;
+            file.metadata["rime_revision"] = std::string(kGitRevision);
+            file.metadata["rime_scene"] = s->scene;
+            file.metadata["rime_scene_name"] = sc.getString("scene.name");
+            file.metadata["rime_frame"] = static_cast<int64_t>(frame);
+            file.metadata["rime_time"] = time;
+            file.metadata["rime_seed"] = sc.getInt("scene.seed");
+            file.metadata["rime_device"] = std::string(core::deviceName(device));
+            file.metadata["dendrite_j"] = static_cast<int64_t>(setup.physics.j);
+            file.metadata["dendrite_nx"] = static_cast<int64_t>(setup.nx);
+            file.metadata["dendrite_ny"] = static_cast<int64_t>(setup.ny);
+            file.metadata["dendrite_dx"] = setup.dx;
+            file.metadata["dendrite_seeds"] = seedsText(setup);
+            file.metadata["dendrite_substeps"] = static_cast<int64_t>(solver.substeps());
+            file.metadata["dendrite_substep"] = solver.stepInForce();
+            file.floatGrids.push_back(gridOf("phase", f.zeta, setup));
+            file.floatGrids.push_back(gridOf("temperature", f.T, setup));
+            file.floatGrids.push_back(gridOf("orientation", f.orientation, setup));
+            interrupter.poll();
+            io::writeVdbFile(pattern.path(frame), file);
+            core::logVerbose("frame ", frame, " (t = ", time, " s, ", solver.substeps(),
+                             " substeps) written");
+            progress.update();
+        }
+        progress.finish();
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double cells = static_cast<double>(setup.nx) * setup.ny;
+        core::logInfo("sim: ", solver.substeps(), " substeps in ", seconds, " s (",
+                      cells * static_cast<double>(solver.substeps()) / seconds,
+                      " cell updates/s), ", solver.guardReductions(), " guard reductions; wrote ",
+                      s->output, "/dendrite.####.vdb");
+        return kExitOk;
+    };
+}
+
+}  // namespace rime::cli
