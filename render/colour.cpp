@@ -25,11 +25,4 @@ Matrix3 bradfordAdaptation(const Vec3d& sourceWhite, const Vec3d& destinationWhi
     return inverse(kBradford) * diagonal({d.x / s.x, d.y / s.y, d.z / s.z}) * kBradford;
 }
 
-Matrix3 xyzScalingAdaptation(const Vec3d& sourceWhite, const Vec3d& destinationWhite) {
-    checkWhite(sourceWhite);
-    checkWhite(destinationWhite);
-    return diagonal({destinationWhite.x / sourceWhite.x, destinationWhite.y / sourceWhite.y,
-                     destinationWhite.z / sourceWhite.z});
-}
-
 }  // namespace rime::render

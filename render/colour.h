@@ -1,34 +1,49 @@
-// Colour science for the renderer: CIE 1931 2° colour matching functions (analytic fit),
-// XYZ ↔ linear Rec.709, luminance, chromatic adaptation, blackbody spectra and the sRGB
-// encoding used for PNG previews. Everything is table-free so XPU code can evaluate it.
-// Wavelengths are in metres.
+// Colour science for the renderer: the tabulated CIE 1931 2° colour matching functions and
+// CIE illuminant D65 (render/cie_tables.h, 5 nm, linearly interpolated), XYZ ↔ linear Rec.709,
+// luminance, Bradford chromatic adaptation and the sRGB encoding used for PNG previews.
+// Wavelengths are in metres. The RIME_XPU_INLINE functions are usable from device code.
 #pragma once
 
 #include <cmath>
 
 #include "core/xpu.h"
+#include "render/cie_tables.h"
 #include "render/film.h"
 #include "render/matrix3.h"
 
 namespace rime::render {
 
-// CIE 1931 2° standard observer, Wyman, Sloan & Shirley, "Simple Analytic Approximations to the
-// CIE XYZ Color Matching Functions", JCGT 2(2) 2013, multi-lobe fit: sums of piecewise
-// Gaussians exp(-½ t²) with t = (λ - μ)·w, w taken below μ from the first width and above it
-// from the second (inverse widths per nm). It is within 0.0006 in linear RGB of the tabulated
-// CMFs on soap-film colours (render.md §1.2), and needs no table on the GPU.
-RIME_XPU_INLINE double wssLobe(double lambdaNm, double mu, double invWidthBelow,
-                               double invWidthAbove) {
-    const double t = (lambdaNm - mu) * (lambdaNm < mu ? invWidthBelow : invWidthAbove);
-    return std::exp(-0.5 * t * t);
+// Linear interpolation in a 5 nm table starting at firstNm with `count` samples: sets i and f so
+// the value is (1 - f)·t[i] + f·t[i + 1]; false outside [first, last], where the table is 0.
+RIME_XPU_INLINE bool cieTablePosition(double wavelength, int firstNm, int count, int& i,
+                                      double& f) {
+    // The slack keeps the end samples when metres → nm rounding lands just outside them.
+    const double t = (wavelength * 1e9 - firstNm) / cie::kStepNm;
+    if (!(t >= -1e-9 && t <= count - 1 + 1e-9)) return false;  // also rejects NaN
+    i = t > 0 ? static_cast<int>(t) : 0;
+    if (i > count - 2) i = count - 2;  // the last sample is i + 1 with f = 1
+    f = std::fmin(std::fmax(t - i, 0.0), 1.0);
+    return true;
 }
 
+// CIE 1931 2° standard observer (x̄, ȳ, z̄), tabulated 360-830 nm at 5 nm (CIE 015:2018),
+// linear between samples, zero outside the table.
 RIME_XPU_INLINE Vec3d cie1931Xyz(double wavelength) {
-    const double l = wavelength * 1e9;
-    return {1.056 * wssLobe(l, 599.8, 0.0264, 0.0323) + 0.362 * wssLobe(l, 442.0, 0.0624, 0.0374) -
-                0.065 * wssLobe(l, 501.1, 0.0490, 0.0382),
-            0.821 * wssLobe(l, 568.8, 0.0213, 0.0247) + 0.286 * wssLobe(l, 530.9, 0.0613, 0.0322),
-            1.217 * wssLobe(l, 437.0, 0.0845, 0.0278) + 0.681 * wssLobe(l, 459.0, 0.0385, 0.0725)};
+    int i;
+    double f;
+    if (!cieTablePosition(wavelength, cie::kCmfFirstNm, cie::kCmfCount, i, f)) return {0, 0, 0};
+    return {(1 - f) * cie::cmf1931(0, i) + f * cie::cmf1931(0, i + 1),
+            (1 - f) * cie::cmf1931(1, i) + f * cie::cmf1931(1, i + 1),
+            (1 - f) * cie::cmf1931(2, i) + f * cie::cmf1931(2, i + 1)};
+}
+
+// CIE standard illuminant D65, relative spectral power (1 at 560 nm), tabulated 300-830 nm at
+// 5 nm, linear between samples, zero outside the table.
+RIME_XPU_INLINE double cieD65(double wavelength) {
+    int i;
+    double f;
+    if (!cieTablePosition(wavelength, cie::kD65FirstNm, cie::kD65Count, i, f)) return 0;
+    return (1 - f) * cie::d65(i) + f * cie::d65(i + 1);
 }
 
 // XYZ (D65-relative) → linear Rec.709 / sRGB primaries (IEC 61966-2-1; render.md §1.2). Its
@@ -63,17 +78,6 @@ inline constexpr Matrix3 kBradford = {
 // Von Kries adaptation in Bradford cone space: maps XYZ seen under a source white to the
 // corresponding colour under the destination white (sourceWhite ↦ destinationWhite exactly).
 Matrix3 bradfordAdaptation(const Vec3d& sourceWhite, const Vec3d& destinationWhite);
-// The crude alternative Cycles 4.2 used: scale X, Y, Z independently.
-Matrix3 xyzScalingAdaptation(const Vec3d& sourceWhite, const Vec3d& destinationWhite);
-
-// Planck's law, spectral radiance of a blackbody in W·sr⁻¹·m⁻³ (wavelength and temperature SI).
-RIME_XPU_INLINE double planckRadiance(double wavelength, double temperature) {
-    constexpr double h = 6.62607015e-34;  // J s (exact, SI 2019)
-    constexpr double c = 299792458.0;     // m/s (exact)
-    constexpr double k = 1.380649e-23;    // J/K (exact, SI 2019)
-    const double l5 = wavelength * wavelength * wavelength * wavelength * wavelength;
-    return 2 * h * c * c / (l5 * std::expm1(h * c / (wavelength * k * temperature)));
-}
 
 // sRGB transfer function for 8-bit previews; clamps to [0, 1] first because interference colours
 // are often outside the Rec.709 gamut (negative channels) and highlights exceed 1.

@@ -1,13 +1,14 @@
 // Spectral → linear Rec.709 conversion: how a reflectance or radiance spectrum becomes the RGB
 // the rest of the renderer (white lights, RGB textures, the Film) works in.
 //
-// Lights are "white" in Rec.709, i.e. D65. Colours must therefore be the spectrum integrated
-// against CMF × D65 and normalised so that a perfect reflector gives Y = 1 and RGB (1, 1, 1).
-// We have no CIE D65 table (and copy none), so the default replaces D65's spectral shape by a
-// 6504 K blackbody (Planck, analytic) and then chromatically adapts (Bradford) from that
-// blackbody's white to D65's white as the Rec.709 matrix defines it. White maps to (1, 1, 1)
-// exactly; the residual error on soap-film colours against D65-table colours is measured in
-// docs/rendering.md. Equal-energy E + Bradford and XYZ scaling are kept for that comparison.
+// Lights are "white" in Rec.709, i.e. D65, so a colour is the spectrum integrated against the
+// tabulated CIE 1931 CMFs × the tabulated CIE D65 (render/cie_tables.h, render.md §1.2),
+// normalised by Σ D65·ȳ so that a perfect reflector has Y = 1. The tabulated D65 white,
+// (0.95043, 1, 1.08880) on the 5 nm grid over 380-780 nm, differs from the white the Rec.709
+// matrix was built for, (0.95047, 1, 1.08883), by up to 1.2e-4 in RGB; a Bradford adaptation
+// between the two (folded into the conversion matrix) makes a perfect reflector exactly
+// (1, 1, 1), which T = white − R and the furnace tests rely on. It moves film colours by < 1e-5.
+// Illuminant E + Bradford is kept to show how much the illuminant's shape matters.
 //
 // Two users: SpectralGrid (a fixed quadrature, 5 nm by default, for building RGB tables and
 // reference colours) and SpectralToRgb (continuous weights for hero-wavelength path tracing).
@@ -22,52 +23,42 @@
 namespace rime::render {
 
 enum class IlluminantModel {
-    Planck,       // blackbody at SpectralRgbOptions::temperature, then adapted to D65
-    EqualEnergy,  // illuminant E (flat), then adapted to D65
-};
-
-enum class WhiteAdaptation {
-    Bradford,    // von Kries in Bradford cone space (default)
-    XyzScaling,  // independent X, Y, Z gains (what Cycles 4.2 does; kept for comparison)
+    D65,          // CIE illuminant D65 table (default; what Rec.709 white means)
+    EqualEnergy,  // illuminant E (flat), then adapted to D65 (for comparison)
 };
 
 struct SpectralRgbOptions {
-    IlluminantModel illuminant = IlluminantModel::Planck;
-    double temperature = 6504.0;  // K; D65's correlated colour temperature
-    WhiteAdaptation adaptation = WhiteAdaptation::Bradford;
-    double minWavelength = 380e-9;  // m; outside 380-780 nm the CMFs are < 0.2 % of their peak
+    IlluminantModel illuminant = IlluminantModel::D65;
+    // Within the CMF table (360-830 nm). Outside 380-780 nm the CMFs are < 0.2 % of their peak.
+    double minWavelength = 380e-9;  // m
     double maxWavelength = 780e-9;
 };
 
-// Relative spectral power of the source illuminant. The scale is arbitrary (it cancels in the
-// Y = 1 normalisation); scale = 1 / planckRadiance(560 nm) keeps Planck values near 1.
-RIME_XPU_INLINE double illuminantPower(IlluminantModel model, double temperature, double scale,
-                                       double wavelength) {
-    if (model == IlluminantModel::EqualEnergy) return 1.0;
-    return planckRadiance(wavelength, temperature) * scale;
+// Relative spectral power of the illuminant (the scale cancels in the Y = 1 normalisation).
+RIME_XPU_INLINE double illuminantPower(IlluminantModel model, double wavelength) {
+    return model == IlluminantModel::EqualEnergy ? 1.0 : cieD65(wavelength);
 }
 
 // Continuous conversion, a plain struct so it can be copied to a GPU. rgbDensity(λ) is the RGB
 // contributed per metre of wavelength by a unit spectral value at λ:
 //   RGB = ∫ L(λ) rgbDensity(λ) dλ  over [minWavelength, maxWavelength],
-// with ∫ rgbDensity = (1, 1, 1).
+// with ∫ rgbDensity = (1, 1, 1). The tables are interpolated linearly, so the integrand is
+// piecewise quadratic between 5 nm nodes and the normalisation integral is exact (Simpson).
 struct SpectralToRgb {
-    Matrix3 xyzToRgb;  // Rec.709 · adaptation / ∫ S ȳ dλ
-    IlluminantModel illuminant = IlluminantModel::Planck;
-    double temperature = 6504.0;
-    double illuminantScale = 1.0;
+    Matrix3 xyzToRgb;  // Rec.709 · Bradford(white → Rec.709 white) / ∫ S ȳ dλ
+    IlluminantModel illuminant = IlluminantModel::D65;
     double minWavelength = 380e-9, maxWavelength = 780e-9;
 
     RIME_XPU_INLINE Rgb rgbDensity(double wavelength) const {
         const Vec3d cmf = cie1931Xyz(wavelength);
-        const double s = illuminantPower(illuminant, temperature, illuminantScale, wavelength);
+        const double s = illuminantPower(illuminant, wavelength);
         const Vec3d v = xyzToRgb * Vec3d{s * cmf.x, s * cmf.y, s * cmf.z};
         return {v.x, v.y, v.z};
     }
 };
 
-// Validates (throws rime::InputError) and normalises by numerical integration (0.05 nm
-// midpoint rule, far finer than the smooth integrand needs).
+// Validates (throws rime::InputError) and normalises by exact integration of the interpolated
+// tables over the range.
 SpectralToRgb makeSpectralToRgb(const SpectralRgbOptions& options = {});
 
 // Hero-wavelength sampling (Wilkie et al. 2014): one uniform u per path gives kCount wavelengths
@@ -96,7 +87,9 @@ RIME_XPU_INLINE HeroWavelengths sampleHeroWavelengths(const SpectralToRgb& s, do
 }
 
 // A fixed wavelength quadrature: RGB = Σ_i value(λ_i) · weight_i, normalised on the grid itself
-// (render.md §1.2: Σ R S x̄ Δλ / Σ S ȳ Δλ) so that value ≡ 1 gives white (1, 1, 1) to rounding.
+// (render.md §1.2: Σ R S x̄ Δλ / Σ S ȳ Δλ, then the white correction above) so that value ≡ 1
+// gives white (1, 1, 1) to rounding. At the default 5 nm from 380 nm the nodes are the table's
+// own samples (no interpolation), as in render.md §1.7.
 class SpectralGrid {
 public:
     explicit SpectralGrid(const SpectralRgbOptions& options = {}, double step = 5e-9);

@@ -3,7 +3,8 @@
 // has met. Everything else in the scene stays RGB, so the path's RGB contribution is
 //   (Σ_i factor_i · weight_i) ⊙ (RGB throughput · RGB radiance),
 // whose expectation over the wavelengths is ∫ factor(λ) rgbDensity(λ) dλ ⊙ (…): the exact
-// spectral film colour under white (D65) light, and exactly the RGB value when no film was met.
+// spectral film colour under white light (the CIE D65 and CMF tables, render/spectral_rgb.h),
+// and exactly the RGB value when no film was met.
 // Until a path meets a spectral film the weight is (1, 1, 1) exactly, so spectral films add no
 // colour noise to paths that never see them.
 #pragma once

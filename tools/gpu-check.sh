@@ -5,7 +5,7 @@
 #                      [--filter REGEX] [--test-filter REGEX]
 #
 # 1. Builds the engine-only CUDA build in build-gpu/ (rime_engine_tests,
-#    rime-engine-bench), unless --no-build; ninja makes this a no-op when the
+#    rime_film_tests, rime_dendrite_tests, rime-engine-bench), unless --no-build; ninja makes this a no-op when the
 #    binaries are up to date. Then copies the shared libraries the binaries
 #    need beyond the C/C++ runtime (Debian ships Google Benchmark only as
 #    libbenchmark.so.1debian) into build-gpu/bin/, which the binaries search
@@ -35,6 +35,8 @@ FILTER=""       # regex on benchmark groups (BM_Name/device)
 TEST_FILTER=""  # regex on test suites
 WITHOUT_GPU=0
 JOBS="${RIME_GPU_CHECK_JOBS:-2}"  # the build machine's cores are shared
+# The device-parameterised test binaries (each compiled device runs every test).
+TEST_BINARIES=(rime_engine_tests rime_film_tests rime_dendrite_tests)
 
 usage() { sed -n '2,22p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 
@@ -72,7 +74,7 @@ BASE_LIBS+='ld-linux-x86-64\.so\.2|libpthread\.so\.0|libdl\.so\.2|librt\.so\.1)$
 
 bundle_libs() {
     local exe lib path
-    for exe in "$BIN/rime_engine_tests" "$BIN/rime-engine-bench"; do
+    for exe in "${TEST_BINARIES[@]/#/$BIN/}" "$BIN/rime-engine-bench"; do
         [[ -x $exe ]] || continue
         for lib in $(readelf -d "$exe" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'); do
             [[ $lib =~ $BASE_LIBS ]] && continue
@@ -92,7 +94,7 @@ bundle_libs() {
 
 check_libs() {
     local exe missing
-    for exe in "$BIN/rime_engine_tests" "$BIN/rime-engine-bench"; do
+    for exe in "${TEST_BINARIES[@]/#/$BIN/}" "$BIN/rime-engine-bench"; do
         [[ -x $exe ]] || continue
         if command -v readelf >/dev/null 2>&1; then
             echo "$exe needs:" \
@@ -131,10 +133,10 @@ if [[ $DO_BUILD == 1 ]]; then
         cmake -S . -B "$BUILD_DIR" -G Ninja -DRIME_CUDA=ON -DRIME_ENGINE_ONLY=ON \
             -DCMAKE_BUILD_TYPE=Release
     fi
-    cmake --build "$BUILD_DIR" -j"$JOBS" --target rime_engine_tests rime-engine-bench
+    cmake --build "$BUILD_DIR" -j"$JOBS" --target "${TEST_BINARIES[@]}" rime-engine-bench
     bundle_libs
 fi
-for exe in "$BIN/rime_engine_tests" "$BIN/rime-engine-bench"; do
+for exe in "${TEST_BINARIES[@]/#/$BIN/}" "$BIN/rime-engine-bench"; do
     if [[ ! -x $exe ]]; then
         echo "gpu-check: $exe is missing; run without --no-build first" >&2
         exit 1
@@ -171,15 +173,17 @@ suite_dir="$(mktemp -d)"
 trap 'rm -rf "$suite_dir"' EXIT
 tests_rc=0
 failed_suites=()
-for suite in $("$BIN/rime_engine_tests" --gtest_list_tests | sed -n 's/^\([^ ].*\)\.$/\1/p'); do
-    [[ -n $TEST_FILTER && ! $suite =~ $TEST_FILTER ]] && continue
-    rc=0
-    "$BIN/rime_engine_tests" --gtest_filter="$suite.*" \
-        --gtest_output="json:$suite_dir/$(echo "$suite" | tr '/' '_').json" || rc=$?
-    if [[ $rc != 0 ]]; then
-        tests_rc=1
-        failed_suites+=("$suite (exit $rc)")
-    fi
+for binary in "${TEST_BINARIES[@]}"; do
+    for suite in $("$BIN/$binary" --gtest_list_tests | sed -n 's/^\([^ ].*\)\.$/\1/p'); do
+        [[ -n $TEST_FILTER && ! $suite =~ $TEST_FILTER ]] && continue
+        rc=0
+        "$BIN/$binary" --gtest_filter="$suite.*" \
+            --gtest_output="json:$suite_dir/$binary-$(echo "$suite" | tr '/' '_').json" || rc=$?
+        if [[ $rc != 0 ]]; then
+            tests_rc=1
+            failed_suites+=("$binary $suite (exit $rc)")
+        fi
+    done
 done
 python3 - "$OUT_DIR/engine-tests.json" "$suite_dir"/*.json <<'PY'
 import json, sys

@@ -53,26 +53,67 @@ double maxChannelError(const Rgb& c, const ColourRow& row) {
                      std::fmax(std::fabs(c.g - row.g), std::fabs(c.b - row.b)));
 }
 
-TEST(Colour, AnalyticCmfsHaveCieShape) {
-    // ȳ is the photopic luminosity function: 1 at 555 nm by definition, the fit is within 1 %.
-    EXPECT_NEAR(cie1931Xyz(555 * kNm).y, 1.0, 0.01);
-    // Equal-energy white has X = Y = Z in CIE 1931 (the CMFs have equal areas).
+TEST(Colour, TabulatedCmfsHaveCieShape) {
+    // ȳ is the photopic luminosity function: 1 at 555 nm by definition (a table sample; the
+    // metres → nm conversion costs a few ulps).
+    EXPECT_NEAR(cie1931Xyz(555 * kNm).y, 1.0, 1e-12);
+    // Equal-energy white has X = Y = Z in CIE 1931 (the CMFs have equal areas; 5 nm sums over
+    // 360-830 nm agree to 2e-5 relative).
     double x = 0, y = 0, z = 0;
     for (double l = 360; l <= 830; l += 0.1) {
         const Vec3d c = cie1931Xyz(l * kNm);
         x += c.x;
         y += c.y;
         z += c.z;
+        ASSERT_GE(c.x, 0.0);
         ASSERT_GE(c.y, 0.0);
         ASSERT_GE(c.z, 0.0);
     }
-    EXPECT_NEAR(x / y, 1.0, 0.01);
-    EXPECT_NEAR(z / y, 1.0, 0.01);
+    EXPECT_NEAR(x / y, 1.0, 1e-3);
+    EXPECT_NEAR(z / y, 1.0, 1e-3);
     // Peaks where the CIE functions peak: x̄ ~600 nm, ȳ ~555 nm, z̄ ~445 nm.
     EXPECT_GT(cie1931Xyz(600 * kNm).x, cie1931Xyz(580 * kNm).x);
     EXPECT_GT(cie1931Xyz(600 * kNm).x, cie1931Xyz(620 * kNm).x);
     EXPECT_GT(cie1931Xyz(445 * kNm).z, cie1931Xyz(425 * kNm).z);
     EXPECT_GT(cie1931Xyz(445 * kNm).z, cie1931Xyz(465 * kNm).z);
+}
+
+TEST(Colour, TablesInterpolateLinearlyAndVanishOutside) {
+    // CIE 015 samples: x̄(600) = 1.0622, z̄(445) = 1.7826, D65(560) = 1 (colord's scale).
+    EXPECT_NEAR(cie1931Xyz(600 * kNm).x, 1.0622, 1e-12);
+    EXPECT_NEAR(cie1931Xyz(445 * kNm).z, 1.7826, 1e-12);
+    EXPECT_NEAR(cieD65(560 * kNm), 1.0, 1e-12);
+    // Halfway between samples is the mean of the two (ȳ(555) = 1, ȳ(560) = 0.995).
+    EXPECT_NEAR(cie1931Xyz(557.5 * kNm).y, 0.9975, 1e-12);
+    EXPECT_NEAR(cieD65(562.5 * kNm), 0.5 * (1.0 + 0.981671), 1e-12);
+    // The end samples are kept, and outside the tables everything is zero.
+    EXPECT_NEAR(cie1931Xyz(360 * kNm).x, 0.0001299, 1e-15);
+    EXPECT_NEAR(cie1931Xyz(830 * kNm).y, 0.00000045181, 1e-15);
+    EXPECT_EQ(cie1931Xyz(359.9 * kNm).y, 0.0);
+    EXPECT_EQ(cie1931Xyz(830.1 * kNm).x, 0.0);
+    EXPECT_EQ(cieD65(299 * kNm), 0.0);
+    EXPECT_EQ(cieD65(831 * kNm), 0.0);
+    EXPECT_EQ(cie1931Xyz(NAN).z, 0.0);
+}
+
+TEST(Colour, TabulatedD65WhiteIsTheCieValue) {
+    // render.md §1.2: Σ D65 x̄ / Σ D65 ȳ etc. on the 5 nm grid over 380-780 nm is
+    // (0.95043, 1, 1.08880); the matrix white (0.95047, 1, 1.08883) differs by up to 4e-5.
+    double x = 0, y = 0, z = 0;
+    for (int nm = 380; nm <= 780; nm += 5) {
+        const Vec3d c = cie1931Xyz(nm * kNm);
+        const double s = cieD65(nm * kNm);
+        x += s * c.x;
+        y += s * c.y;
+        z += s * c.z;
+    }
+    EXPECT_NEAR(x / y, 0.95043, 1e-5);
+    EXPECT_NEAR(z / y, 1.08880, 1e-5);
+    // Without the white correction a perfect reflector would miss (1, 1, 1) by this much.
+    const Rgb raw = xyzToRec709({x / y, 1.0, z / y});
+    std::printf("[ measured ] uncorrected D65-table white in Rec.709: (%.6f, %.6f, %.6f)\n",
+                raw.r, raw.g, raw.b);
+    EXPECT_GT(std::fabs(raw.r - 1), 5e-5);  // the mismatch the Bradford correction removes
 }
 
 TEST(Colour, Rec709WhiteIsD65AndLuminanceRowMatchesInverse) {
@@ -113,24 +154,39 @@ TEST(Colour, SrgbEncodingClampsOutOfGamut) {
 }
 
 TEST(Colour, WhiteReflectorGivesD65WhiteAndUnitRgb) {  // item 8
-    for (IlluminantModel model : {IlluminantModel::Planck, IlluminantModel::EqualEnergy}) {
+    for (IlluminantModel model : {IlluminantModel::D65, IlluminantModel::EqualEnergy}) {
         SpectralRgbOptions o;
         o.illuminant = model;
         const SpectralGrid grid(o);
         const Rgb white = grid.integrate([](double) { return 1.0; });
-        EXPECT_NEAR(white.r, 1.0, 1e-3);
-        EXPECT_NEAR(white.g, 1.0, 1e-3);
-        EXPECT_NEAR(white.b, 1.0, 1e-3);
+        // Exact by construction (the white correction), so far tighter than render.md's 1e-3.
+        EXPECT_NEAR(white.r, 1.0, 1e-12);
+        EXPECT_NEAR(white.g, 1.0, 1e-12);
+        EXPECT_NEAR(white.b, 1.0, 1e-12);
         const Vec3d xyz = rec709ToXyz() * Vec3d{white.r, white.g, white.b};
         EXPECT_NEAR(xyz.x, 0.9504, 1e-3);
         EXPECT_NEAR(xyz.y, 1.0, 1e-3);
         EXPECT_NEAR(xyz.z, 1.0888, 1e-3);
         EXPECT_EQ(grid.size(), 81);
+        // Same for the continuous hero-wavelength weights: ∫ rgbDensity = (1, 1, 1).
+        const SpectralToRgb s = makeSpectralToRgb(o);
+        Rgb sum;
+        const int n = 400000;
+        const double h = (s.maxWavelength - s.minWavelength) / n;
+        for (int i = 0; i < n; ++i) {
+            const Rgb d = s.rgbDensity(s.minWavelength + (i + 0.5) * h);
+            sum.r += d.r * h;
+            sum.g += d.g * h;
+            sum.b += d.b * h;
+        }
+        EXPECT_NEAR(sum.r, 1.0, 1e-6);
+        EXPECT_NEAR(sum.g, 1.0, 1e-6);
+        EXPECT_NEAR(sum.b, 1.0, 1e-6);
     }
 }
 
-// Prints how far each way of standing in for the D65 table lands from §1.7 (the numbers quoted
-// in docs/rendering.md) and holds the default to the ±0.002 a spectral implementation must meet.
+// The numbers quoted in docs/rendering.md: worst error per channel over §1.7 for the default
+// (D65 table) and for illuminant E + Bradford, and render.md's four named rows at ±0.002.
 TEST(Colour, ColourTableMatchesD65Reference) {  // item 7
     struct Approach {
         const char* name;
@@ -138,33 +194,29 @@ TEST(Colour, ColourTableMatchesD65Reference) {  // item 7
     };
     SpectralRgbOptions e;
     e.illuminant = IlluminantModel::EqualEnergy;
-    SpectralRgbOptions eScale = e;
-    eScale.adaptation = WhiteAdaptation::XyzScaling;
-    SpectralRgbOptions pScale;
-    pScale.adaptation = WhiteAdaptation::XyzScaling;
-    const Approach approaches[] = {{"planck6504+bradford (default)", SpectralRgbOptions{}},
-                                   {"planck6504+xyz-scaling", pScale},
-                                   {"E+bradford", e},
-                                   {"E+xyz-scaling (Cycles 4.2)", eScale}};
+    const Approach approaches[] = {{"D65 table (default)", SpectralRgbOptions{}},
+                                   {"E+bradford", e}};
     for (const Approach& a : approaches) {
         const SpectralGrid grid(a.options);
-        double worst = 0, worstD = 0, worstY = 0;
+        double worst[3] = {0, 0, 0}, worstD[3] = {0, 0, 0}, worstY = 0;
         for (const ColourRow& row : kTable) {
             const Rgb c = filmColour(grid, row.dNm);
-            const double err = maxChannelError(c, row);
-            if (err > worst) {
-                worst = err;
-                worstD = row.dNm;
+            const double err[3] = {std::fabs(c.r - row.r), std::fabs(c.g - row.g),
+                                   std::fabs(c.b - row.b)};
+            for (int k = 0; k < 3; ++k) {
+                if (err[k] > worst[k]) worst[k] = err[k], worstD[k] = row.dNm;
             }
             worstY = std::fmax(worstY, std::fabs(luminanceRec709(c) - row.y));
         }
-        std::printf("[ measured ] %-30s max |dRGB| = %.4f (at d = %g nm), max |dY| = %.4f\n",
-                    a.name, worst, worstD, worstY);
+        std::printf(
+            "[ measured ] %-20s max |dR| = %.6f (%g nm), |dG| = %.6f (%g nm), |dB| = %.6f "
+            "(%g nm), max |dY| = %.6f\n",
+            a.name, worst[0], worstD[0], worst[1], worstD[1], worst[2], worstD[2], worstY);
     }
     const SpectralGrid grid;
     for (const ColourRow& row : kTable) {
         const Rgb c = filmColour(grid, row.dNm);
-        std::printf("[ measured ] d = %4g nm: (%.4f, %.4f, %.4f) ref (%.4f, %.4f, %.4f)\n", row.dNm,
+        std::printf("[ measured ] d = %4g nm: (%.5f, %.5f, %.5f) ref (%.4f, %.4f, %.4f)\n", row.dNm,
                     c.r, c.g, c.b, row.r, row.g, row.b);
     }
     for (double dNm : {100.0, 150.0, 400.0, 500.0}) {
@@ -178,12 +230,8 @@ TEST(Colour, ColourTableMatchesD65Reference) {  // item 7
     }
 }
 
-// render.md's ±0.002 on every §1.7 row assumes the CIE D65 table. Without it (no table copied,
-// see docs/rendering.md) the blackbody + Bradford stand-in measures 0.0027 at worst (blue
-// channel, d = 550-800 nm), so this stated tolerance is expected to hold only for a D65-table
-// implementation and is disabled rather than loosened. Run with
-// --gtest_also_run_disabled_tests to see the rows that miss.
-TEST(Colour, DISABLED_EveryColourTableRowWithinSpectralToleranceNeedsD65Table) {
+// render.md item 7: every §1.7 row within ±0.002 per channel for a spectral implementation.
+TEST(Colour, EveryColourTableRowWithinSpectralTolerance) {
     const SpectralGrid grid;
     for (const ColourRow& row : kTable) {
         const Rgb c = filmColour(grid, row.dNm);
@@ -193,14 +241,15 @@ TEST(Colour, DISABLED_EveryColourTableRowWithinSpectralToleranceNeedsD65Table) {
     }
 }
 
-// Regression guard on our D65 stand-in (not render.md's tolerance, which the disabled test
-// above keeps): the measured worst case over the whole table is 0.0027 in RGB, 0.0003 in Y.
-TEST(Colour, D65StandInStaysAtItsMeasuredError) {
+// Regression guard, tighter than render.md: §1.7 was computed with the same CIE tables, so we
+// reproduce it to its printed precision (4 decimals, ±5e-5 rounding; the white correction adds
+// < 1e-5). 1e-4 fails on any change to the tables, the grid or the normalisation that matters.
+TEST(Colour, ColourTableReproducedToItsPrintedPrecision) {
     const SpectralGrid grid;
     for (const ColourRow& row : kTable) {
         const Rgb c = filmColour(grid, row.dNm);
-        EXPECT_LT(maxChannelError(c, row), 0.003) << row.dNm << " nm";
-        EXPECT_NEAR(luminanceRec709(c), row.y, 0.0005) << row.dNm << " nm";
+        EXPECT_LT(maxChannelError(c, row), 1e-4) << row.dNm << " nm";
+        EXPECT_NEAR(luminanceRec709(c), row.y, 1e-4) << row.dNm << " nm";
     }
 }
 
@@ -257,14 +306,25 @@ TEST(Colour, HeroWavelengthsEstimateTheSpectralIntegral) {
 
 TEST(Colour, RejectsBadOptions) {
     SpectralRgbOptions o;
-    o.temperature = -5;
+    o.minWavelength = 350e-9;  // below the CMF table
     EXPECT_THROW(SpectralGrid{o}, rime::InputError);
     EXPECT_THROW(makeSpectralToRgb(o), rime::InputError);
+    o = {};
+    o.maxWavelength = 840e-9;  // above it
+    EXPECT_THROW(SpectralGrid{o}, rime::InputError);
     o = {};
     o.minWavelength = 700e-9;
     o.maxWavelength = 650e-9;
     EXPECT_THROW(SpectralGrid{o}, rime::InputError);
+    o = {};
+    o.illuminant = static_cast<IlluminantModel>(7);
+    EXPECT_THROW(makeSpectralToRgb(o), rime::InputError);
     EXPECT_THROW(SpectralGrid({}, 0.0), rime::InputError);
+    o = {};
+    o.minWavelength = 360e-9;  // the full table range is accepted
+    o.maxWavelength = 830e-9;
+    EXPECT_NO_THROW(makeSpectralToRgb(o));
+    EXPECT_EQ(SpectralGrid(o).size(), 95);
 }
 
 }  // namespace

@@ -1,0 +1,130 @@
+#include "film/geometry.h"
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "film/kernel.h"
+#include "film/small_linalg.h"
+
+namespace rime::film {
+
+using core::Vec3d;
+using core::Vec3f;
+
+void fitSurfaceFrames(core::Device device, core::Span<const Vec3f> positions, const Neighborhood& self,
+                      core::Span<Vec3f> normals, core::Span<Vec3f> tangent,
+                      core::Span<float> curvature) {
+    const int64_t n = positions.size();
+    if (self.targetCount() != n || normals.size() != n)
+        throw Error("fitSurfaceFrames: neighbourhood or normals do not match the positions");
+    const NeighborView nb = self.view();
+    const float h = self.radius;
+    const Vec3f* P = positions.data();
+    Vec3f* N = normals.data();
+    Vec3f* T = tangent.size() == n ? tangent.data() : nullptr;
+    float* H = curvature.size() == n ? curvature.data() : nullptr;
+    core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t i) {
+        const Vec3f xa = P[i];
+        const double ih = 1.0 / h;
+        // Weighted centroid and covariance, in units of h about x_A.
+        double sw = 0, cx = 0, cy = 0, cz = 0;
+        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+            const Vec3f d = P[nb.indices[k]] - xa;
+            const float w = QuinticKernel::shape(length(d) / h);
+            sw += w;
+            cx += w * d.x * ih;
+            cy += w * d.y * ih;
+            cz += w * d.z * ih;
+        }
+        cx /= sw;
+        cy /= sw;
+        cz /= sw;
+        double c00 = 0, c01 = 0, c02 = 0, c11 = 0, c12 = 0, c22 = 0;
+        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+            const Vec3f d = P[nb.indices[k]] - xa;
+            const double w = QuinticKernel::shape(length(d) / h);
+            const double x = d.x * ih - cx, y = d.y * ih - cy, z = d.z * ih - cz;
+            c00 += w * x * x;
+            c01 += w * x * y;
+            c02 += w * x * z;
+            c11 += w * y * y;
+            c12 += w * y * z;
+            c22 += w * z * z;
+        }
+        Vec3d e = smallestEigenvector(c00, c01, c02, c11, c12, c22);
+        const Vec3f hint = N[i];
+        if (e.x * hint.x + e.y * hint.y + e.z * hint.z < 0.0) e = -e;
+        Vec3f nn = normalize(Vec3f{static_cast<float>(e.x), static_cast<float>(e.y),
+                                   static_cast<float>(e.z)});
+        Vec3f t1, t2;
+        orthonormalBasis(nn, &t1, &t2);
+
+        // Quadratic height field w(u, v) in the PCA frame, coordinates in h.
+        double A[6][6] = {};
+        double b[6] = {};
+        int count = 0;
+        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+            const Vec3f d = P[nb.indices[k]] - xa;
+            const double w = QuinticKernel::shape(length(d) / h);
+            if (w <= 0.0) continue;
+            const double u = dot(d, t1) * ih, v = dot(d, t2) * ih, z = dot(d, nn) * ih;
+            const double phi[6] = {u * u, u * v, v * v, u, v, 1.0};
+            for (int r = 0; r < 6; ++r) {
+                for (int c = 0; c <= r; ++c) A[r][c] += w * phi[r] * phi[c];
+                b[r] += w * phi[r] * z;
+            }
+            ++count;
+        }
+        for (int r = 0; r < 6; ++r)
+            for (int c = r + 1; c < 6; ++c) A[r][c] = A[c][r];
+        float meanCurvature = 0.0f;
+        if (count >= 6 && choleskySolve<6>(A, b)) {
+            const double wuu = 2.0 * b[0], wuv = b[1], wvv = 2.0 * b[2], p = b[3], q = b[4];
+            const double g = 1.0 + p * p + q * q;
+            // Mean curvature of the graph w.r.t. its upward normal (-p, -q, 1)/sqrt(g);
+            // in units of 1/h. Ours is positive for surfaces bending away from n.
+            const double hGraph =
+                ((1.0 + q * q) * wuu - 2.0 * p * q * wuv + (1.0 + p * p) * wvv) / (2.0 * g * sqrt(g));
+            meanCurvature = static_cast<float>(-hGraph * ih);
+            const Vec3f refined = nn - t1 * static_cast<float>(p) - t2 * static_cast<float>(q);
+            nn = normalize(refined);
+            orthonormalBasis(nn, &t1, &t2);
+        }
+        N[i] = nn;
+        if (T) T[i] = t1;
+        if (H) H[i] = meanCurvature;
+    });
+}
+
+void computeAreas(core::Device device, core::Span<const Vec3f> positions,
+                  core::Span<const Vec3f> normals, const Neighborhood& self, core::Span<float> area) {
+    const int64_t n = positions.size();
+    if (self.targetCount() != n || normals.size() != n || area.size() != n)
+        throw Error("computeAreas: sizes do not match");
+    const NeighborView nb = self.view();
+    const float h = self.radius;
+    const Vec3f* P = positions.data();
+    const Vec3f* N = normals.data();
+    float* out = area.data();
+    core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t i) {
+        const Vec3f xa = P[i], na = N[i];
+        float density = 0.0f;
+        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+            const Vec3f d = xa - P[nb.indices[k]];
+            const Vec3f t = d - na * dot(d, na);
+            density += QuinticKernel::w2(length(t), h);
+        }
+        out[i] = 1.0f / density;
+    });
+}
+
+void updateGeometry(ParticleSet& set, const Neighborhood& self) {
+    const core::Span<Vec3f> none{};
+    const core::Span<float> noneF{};
+    fitSurfaceFrames(set.device(), set.span<Attr::Position>(), self, set.span<Attr::Normal>(),
+                     set.has(Attr::Tangent) ? set.span<Attr::Tangent>() : none,
+                     set.has(Attr::MeanCurvature) ? set.span<Attr::MeanCurvature>() : noneF);
+    computeAreas(set.device(), set.span<Attr::Position>(), set.span<Attr::Normal>(), self,
+                 set.span<Attr::Area>());
+}
+
+}  // namespace rime::film

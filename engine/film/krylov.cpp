@@ -1,0 +1,162 @@
+#include "film/krylov.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "core/parallel.h"
+
+namespace rime::film {
+
+namespace {
+
+double dotProduct(core::Device d, const double* a, const double* b, int64_t n) {
+    return core::Reduce(d, n, 0.0, RIME_XPU_LAMBDA(int64_t i) { return a[i] * b[i]; },
+                        RIME_XPU_LAMBDA(double x, double y) { return x + y; });
+}
+
+// r = b - A x (t is scratch); returns ||r|| / bnorm.
+double trueResidual(core::Device d, const LinearOperator& A, const core::Buffer<double>& bBuf,
+                    const core::Buffer<double>& xBuf, core::Buffer<double>& rBuf, core::Buffer<double>& tBuf,
+                    double bnorm) {
+    A.apply(xBuf, tBuf);
+    const double* b = bBuf.data();
+    const double* t = tBuf.data();
+    double* r = rBuf.data();
+    core::ParallelFor(d, bBuf.size(), RIME_XPU_LAMBDA(int64_t i) { r[i] = b[i] - t[i]; });
+    return std::sqrt(dotProduct(d, r, r, bBuf.size())) / bnorm;
+}
+
+}  // namespace
+
+KrylovResult solveLinear(core::Device d, const LinearOperator& A, const core::Buffer<double>& b,
+                         core::Buffer<double>& x, const KrylovOptions& options) {
+    return options.method == KrylovMethod::Gmres ? gmres(d, A, b, x, options)
+                                                 : bicgstab(d, A, b, x, options);
+}
+
+KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffer<double>& bBuf,
+                      core::Buffer<double>& xBuf, const KrylovOptions& opt) {
+    const int64_t n = bBuf.size();
+    core::Buffer<double> rBuf(d, n), r0Buf(d, n), pBuf(d, n), vBuf(d, n), sBuf(d, n), tBuf(d, n);
+    double* x = xBuf.data();
+    double *r = rBuf.data(), *r0 = r0Buf.data(), *p = pBuf.data(), *v = vBuf.data(), *s = sBuf.data(),
+           *t = tBuf.data();
+    KrylovResult res;
+    const double bnorm = std::sqrt(dotProduct(d, bBuf.data(), bBuf.data(), n));
+    if (bnorm == 0.0) {
+        xBuf.zero();
+        res.converged = true;
+        return res;
+    }
+    res.residual = trueResidual(d, A, bBuf, xBuf, rBuf, tBuf, bnorm);
+    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+        r0[i] = r[i];
+        p[i] = r[i];
+    });
+    double rho = dotProduct(d, r0, r, n);
+    while (res.iterations < opt.maxIterations && res.residual > opt.tolerance) {
+        A.apply(pBuf, vBuf);
+        const double r0v = dotProduct(d, r0, v, n);
+        if (r0v == 0.0 || !std::isfinite(r0v)) break;  // breakdown
+        const double alpha = rho / r0v;
+        core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) { s[i] = r[i] - alpha * v[i]; });
+        A.apply(sBuf, tBuf);
+        const double tt = dotProduct(d, t, t, n);
+        const double omega = tt > 0.0 ? dotProduct(d, t, s, n) / tt : 0.0;
+        core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+            x[i] += alpha * p[i] + omega * s[i];
+            r[i] = s[i] - omega * t[i];
+        });
+        ++res.iterations;
+        res.residual = std::sqrt(dotProduct(d, r, r, n)) / bnorm;
+        if (omega == 0.0) break;
+        const double rhoNew = dotProduct(d, r0, r, n);
+        const double beta = (rhoNew / rho) * (alpha / omega);
+        rho = rhoNew;
+        core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) { p[i] = r[i] + beta * (p[i] - omega * v[i]); });
+    }
+    // The recurrence drifts from the true residual; report the true one.
+    res.residual = trueResidual(d, A, bBuf, xBuf, rBuf, tBuf, bnorm);
+    res.converged = res.residual <= opt.tolerance;
+    return res;
+}
+
+namespace {
+
+// y += a x
+void axpy(core::Device d, double a, const double* x, double* y, int64_t n) {
+    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) { y[i] += a * x[i]; });
+}
+
+void scaleInto(core::Device d, double a, const double* x, double* y, int64_t n) {
+    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) { y[i] = a * x[i]; });
+}
+
+}  // namespace
+
+KrylovResult gmres(core::Device d, const LinearOperator& A, const core::Buffer<double>& bBuf,
+                   core::Buffer<double>& xBuf, const KrylovOptions& opt) {
+    const int64_t n = bBuf.size();
+    const int m = opt.restart > 0 ? opt.restart : 1;
+    std::vector<core::Buffer<double>> V;
+    for (int j = 0; j <= m; ++j) V.emplace_back(d, n);
+    core::Buffer<double> rBuf(d, n), tBuf(d, n), wBuf(d, n);
+    KrylovResult res;
+    const double bnorm = std::sqrt(dotProduct(d, bBuf.data(), bBuf.data(), n));
+    if (bnorm == 0.0) {
+        xBuf.zero();
+        res.converged = true;
+        return res;
+    }
+    std::vector<double> H((m + 1) * m), cs(m), sn(m), g(m + 1), y(m);
+    auto h = [&](int i, int j) -> double& { return H[static_cast<size_t>(i) * m + j]; };
+    res.residual = trueResidual(d, A, bBuf, xBuf, rBuf, tBuf, bnorm);
+    while (res.iterations < opt.maxIterations && res.residual > opt.tolerance) {
+        const double beta = res.residual * bnorm;
+        scaleInto(d, 1.0 / beta, rBuf.data(), V[0].data(), n);
+        std::fill(g.begin(), g.end(), 0.0);
+        g[0] = beta;
+        int k = 0;
+        for (; k < m && res.iterations < opt.maxIterations; ++k) {
+            A.apply(V[k], wBuf);
+            ++res.iterations;
+            for (int i = 0; i <= k; ++i) {  // modified Gram-Schmidt
+                h(i, k) = dotProduct(d, wBuf.data(), V[i].data(), n);
+                axpy(d, -h(i, k), V[i].data(), wBuf.data(), n);
+            }
+            h(k + 1, k) = std::sqrt(dotProduct(d, wBuf.data(), wBuf.data(), n));
+            if (h(k + 1, k) > 0.0) scaleInto(d, 1.0 / h(k + 1, k), wBuf.data(), V[k + 1].data(), n);
+            for (int i = 0; i < k; ++i) {  // earlier rotations on the new column
+                const double a = h(i, k), c = h(i + 1, k);
+                h(i, k) = cs[i] * a + sn[i] * c;
+                h(i + 1, k) = -sn[i] * a + cs[i] * c;
+            }
+            const double a = h(k, k), c = h(k + 1, k), r = std::hypot(a, c);
+            cs[k] = r > 0.0 ? a / r : 1.0;
+            sn[k] = r > 0.0 ? c / r : 0.0;
+            h(k, k) = r;
+            h(k + 1, k) = 0.0;
+            g[k + 1] = -sn[k] * g[k];
+            g[k] = cs[k] * g[k];
+            res.residual = std::fabs(g[k + 1]) / bnorm;
+            if (res.residual <= opt.tolerance || r == 0.0) {
+                ++k;
+                break;
+            }
+        }
+        for (int i = k - 1; i >= 0; --i) {  // back substitution
+            double sum = g[i];
+            for (int j = i + 1; j < k; ++j) sum -= h(i, j) * y[j];
+            y[i] = h(i, i) != 0.0 ? sum / h(i, i) : 0.0;
+        }
+        for (int i = 0; i < k; ++i) axpy(d, y[i], V[i].data(), xBuf.data(), n);
+        res.residual = trueResidual(d, A, bBuf, xBuf, rBuf, tBuf, bnorm);  // restart from the true r
+        if (k == 0 || !std::isfinite(res.residual)) break;
+    }
+    res.residual = trueResidual(d, A, bBuf, xBuf, rBuf, tBuf, bnorm);
+    res.converged = res.residual <= opt.tolerance;
+    return res;
+}
+
+}  // namespace rime::film

@@ -1,0 +1,56 @@
+// Matrix-free BiCGSTAB (van der Vorst 1992) on device-resident double
+// vectors. The operator is a LinearOperator computing y = A x with
+// ParallelFor (an interface, not a template parameter: nvcc forbids device
+// lambdas in templates instantiated with function-local types). Dot
+// products are rime::Reduce, whose fixed block order makes the iteration
+// bit-identical for any CPU thread count. Nonsymmetric A is the normal case
+// here (eq. (9) has an advection-like b . grad term).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "core/buffer.h"
+#include "core/device.h"
+
+namespace rime::film {
+
+struct KrylovResult {
+    int iterations = 0;
+    double residual = 0.0;  // final ||b - A x|| / ||b|| (recomputed, not the recurrence's)
+    bool converged = false;
+};
+
+enum class KrylovMethod { BiCgStab, Gmres };
+
+struct KrylovOptions {
+    KrylovMethod method = KrylovMethod::BiCgStab;
+    double tolerance = 1e-8;  // on ||b - A x|| / ||b||
+    int maxIterations = 500;  // matrix-vector products / 2 (BiCGSTAB), or products (GMRES)
+    int restart = 50;         // GMRES(m): Krylov basis size before a restart
+};
+
+// y = A x, both resident on the solver's device.
+class LinearOperator {
+public:
+    virtual ~LinearOperator() = default;
+    virtual void apply(const core::Buffer<double>& x, core::Buffer<double>& y) const = 0;
+};
+
+// Solves A x = b; x holds the initial guess on entry. Stops when the
+// recurrence's residual reaches the tolerance, then reports the true one.
+KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffer<double>& b,
+                      core::Buffer<double>& x, const KrylovOptions& options);
+
+// Restarted GMRES(m) (Saad & Schultz 1986) with modified Gram-Schmidt and
+// Givens rotations: the residual never grows, which BiCGSTAB does not
+// promise on indefinite systems (eq. (9) with strong temperature gradients).
+// Stores m + 1 basis vectors.
+KrylovResult gmres(core::Device d, const LinearOperator& A, const core::Buffer<double>& b,
+                   core::Buffer<double>& x, const KrylovOptions& options);
+
+// The method that options.method names.
+KrylovResult solveLinear(core::Device d, const LinearOperator& A, const core::Buffer<double>& b,
+                         core::Buffer<double>& x, const KrylovOptions& options);
+
+}  // namespace rime::film

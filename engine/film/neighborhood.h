@@ -1,0 +1,47 @@
+// Fixed-radius neighbourhoods between particle sets, cached in compressed
+// rows: the neighbours (source indices) of target i are
+// indices[offsets[i] .. offsets[i+1]) in the hash grid's fixed gather order,
+// so every sum over them is deterministic on any device and thread count.
+// Targets may be the source set itself (then each point lists itself; the
+// operators skip zero-distance pairs) or another set (E points querying L).
+// Lists are built once per geometry update and reused by every operator
+// (MELP re-queries its KD-tree inside every operator call).
+#pragma once
+
+#include <cstdint>
+
+#include "core/buffer.h"
+#include "core/device.h"
+#include "core/span.h"
+#include "core/vec.h"
+#include "core/xpu.h"
+#include "spatial/hash_grid.h"
+
+namespace rime::film {
+
+struct NeighborView {
+    const uint64_t* offsets = nullptr;  // targetCount + 1
+    const uint32_t* indices = nullptr;
+    int64_t targetCount = 0;
+    RIME_XPU_INLINE uint64_t begin(int64_t i) const { return offsets[i]; }
+    RIME_XPU_INLINE uint64_t end(int64_t i) const { return offsets[i + 1]; }
+};
+
+struct Neighborhood {
+    core::Buffer<uint64_t> offsets;
+    core::Buffer<uint32_t> indices;
+    float radius = 0.0f;
+    NeighborView view() const {
+        return {offsets.data(), indices.data(), offsets.size() > 0 ? offsets.size() - 1 : 0};
+    }
+    int64_t targetCount() const { return offsets.size() > 0 ? offsets.size() - 1 : 0; }
+    int64_t pairCount() const { return indices.size(); }
+};
+
+// Neighbours within `radius` among the points of `sourceGrid` (built over the
+// source positions with cell size >= radius/2, usually = radius) of every
+// target point. Resident on the grid's device.
+Neighborhood findNeighbors(const spatial::HashGrid& sourceGrid, core::Span<const core::Vec3f> targets,
+                           float radius);
+
+}  // namespace rime::film

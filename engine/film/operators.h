@@ -1,0 +1,144 @@
+// Surface differential operators, eq. (12) of the freezing supplement (MELP's
+// discretisation), for a field sampled on a source set (positions x_B,
+// normals n_B, areas a_B) evaluated at target points A (x_A, n_A) with the
+// 2-D quintic kernel W-bar on A's tangent plane:
+//   grad_s q (A) = sum_B a_B (q_B - q_A) gradW(A,B)
+//   div_s  w (A) = sum_B a_B T_B(w_B - w_A) . gradW(A,B)
+//   lap_s  q (A) = sum_B a_B (q_B - q_A) 2 |gradW(A,B)| / |x_A - x_B|
+// with gradW(A,B) = W-bar'(r) T_A(x_A - x_B) / r, r = |T_A(x_A - x_B)|, the
+// metric ignored as in MELP (gradW is a 3-D vector in A's tangent plane).
+// Pairs with r = 0 (A itself) contribute nothing, and neighbours whose normal
+// turns away (n_A . n_B < minNormalDot; MELP's 0.2) are skipped, so a nearby
+// sheet of the film on the far side never couples in.
+// The per-point functions are RIME_XPU, for use inside other kernels (the
+// surfactant solve); the launchers below run them over all targets.
+#pragma once
+
+#include <cmath>
+
+#include "core/device.h"
+#include "core/span.h"
+#include "core/vec.h"
+#include "core/xpu.h"
+#include "film/kernel.h"
+#include "film/neighborhood.h"
+#include "film/particle_set.h"
+
+namespace rime::film {
+
+// The source samples of a field, and the target points.
+struct SurfaceView {
+    const core::Vec3f* P = nullptr;
+    const core::Vec3f* N = nullptr;
+    const float* area = nullptr;
+};
+
+struct OperatorContext {
+    SurfaceView source;
+    const core::Vec3f* targetP = nullptr;
+    const core::Vec3f* targetN = nullptr;
+    int64_t targetCount = 0;
+    NeighborView neighbors;  // source neighbours of each target
+    float radius = 0.0f;     // kernel support h (the neighbourhood's radius)
+    float minNormalDot = 0.2f;
+
+    // Calls f(B, gradW, r3) for each contributing neighbour B of target i,
+    // where r3 = |x_A - x_B|.
+    template <typename F>
+    RIME_XPU_INLINE void forEachPair(int64_t i, F&& f) const {
+        const core::Vec3f xa = targetP[i], na = targetN[i];
+        for (uint64_t k = neighbors.begin(i); k < neighbors.end(i); ++k) {
+            const uint32_t b = neighbors.indices[k];
+            if (dot(na, source.N[b]) < minNormalDot) continue;
+            const core::Vec3f d = xa - source.P[b];
+            const core::Vec3f t = d - na * dot(d, na);
+            const float r = length(t);
+            if (!(r > 0.0f)) continue;
+            const float dw = QuinticKernel::dw2(r, radius);
+            if (dw == 0.0f) continue;
+            f(b, t * (dw / r), length(d));
+        }
+    }
+};
+
+// Values and sums in T (float, or double for the Krylov solve, whose
+// attainable residual is bounded by the matvec's rounding); the kernel
+// geometry is float either way.
+template <typename T>
+RIME_XPU_INLINE core::Vec3<T> gradientAt(const OperatorContext& c, int64_t i, T qa, const T* q) {
+    core::Vec3<T> g{};
+    c.forEachPair(i, [&](uint32_t b, const core::Vec3f& gw, float) {
+        const T s = static_cast<T>(c.source.area[b]) * (q[b] - qa);
+        g += core::Vec3<T>{gw.x * s, gw.y * s, gw.z * s};
+    });
+    return g;
+}
+
+template <typename T>
+RIME_XPU_INLINE T divergenceAt(const OperatorContext& c, int64_t i, const core::Vec3<T>& wa,
+                               const core::Vec3<T>* w) {
+    T div = 0;
+    c.forEachPair(i, [&](uint32_t b, const core::Vec3f& gw, float) {
+        const core::Vec3f nf = c.source.N[b];
+        const core::Vec3<T> nb{nf.x, nf.y, nf.z};
+        core::Vec3<T> dw = w[b] - wa;
+        dw -= nb * dot(dw, nb);  // T_B
+        div += static_cast<T>(c.source.area[b]) * (dw.x * gw.x + dw.y * gw.y + dw.z * gw.z);
+    });
+    return div;
+}
+
+// The negative adjoint of gradientAt in the area-weighted inner product
+// <p, q> = sum_A a_A p_A q_A (a self context only: B's list holds A):
+//   div*_s w (A) = sum_B a_B [ w_A . gradW(A,B) - w_B . gradW(B,A) ],
+// with gradW(B,A) taken in B's tangent plane. Not eq. (12)'s divergence: it is
+// the partner of eq. (12)'s gradient for which div* grad = -G^T M G / a is
+// negative semidefinite, so the Laplacian div*_s(grad_s q) of the implicit
+// surfactant solve has no spurious growing modes (see surfactant_solve.h).
+// To first order gradW(B,A) = -gradW(A,B) and this is the SPH sum form
+// sum_B a_B (w_A + w_B) . gradW(A,B).
+template <typename T>
+RIME_XPU_INLINE T adjointDivergenceAt(const OperatorContext& c, int64_t i, const core::Vec3<T>& wa,
+                                      const core::Vec3<T>* w) {
+    T div = 0;
+    const core::Vec3f xa = c.targetP[i];
+    c.forEachPair(i, [&](uint32_t b, const core::Vec3f& gw, float) {
+        const core::Vec3f nb = c.source.N[b];
+        const core::Vec3f d = c.source.P[b] - xa;  // x_B - x_A
+        const core::Vec3f t = d - nb * dot(d, nb);
+        const float r = length(t);
+        core::Vec3f gwb{};
+        if (r > 0.0f) gwb = t * (QuinticKernel::dw2(r, c.radius) / r);
+        const core::Vec3<T>& wb = w[b];
+        div += static_cast<T>(c.source.area[b]) *
+               ((wa.x * gw.x + wa.y * gw.y + wa.z * gw.z) - (wb.x * gwb.x + wb.y * gwb.y + wb.z * gwb.z));
+    });
+    return div;
+}
+
+template <typename T>
+RIME_XPU_INLINE T laplacianAt(const OperatorContext& c, int64_t i, T qa, const T* q) {
+    T lap = 0;
+    c.forEachPair(i, [&](uint32_t b, const core::Vec3f& gw, float r3) {
+        lap += static_cast<T>(c.source.area[b] * 2.0f * length(gw) / r3) * (q[b] - qa);
+    });
+    return lap;
+}
+
+// Operators on one set, targets = sources (fields on L at L, on E at E, ...).
+OperatorContext selfContext(const ParticleSet& set, const Neighborhood& self);
+// Fields on `source` evaluated at the points of `target` (e.g. L at E); the
+// neighbourhood lists source neighbours of each target.
+OperatorContext crossContext(const ParticleSet& source, const ParticleSet& target,
+                             const Neighborhood& targetToSource);
+
+// Launchers. qTarget / wTarget are the field's values at the targets (for a
+// self context pass the source values again): the difference form needs q_A.
+void surfaceGradient(core::Device d, const OperatorContext& c, core::Span<const float> qSource,
+                     core::Span<const float> qTarget, core::Span<core::Vec3f> out);
+void surfaceDivergence(core::Device d, const OperatorContext& c, core::Span<const core::Vec3f> wSource,
+                       core::Span<const core::Vec3f> wTarget, core::Span<float> out);
+void surfaceLaplacian(core::Device d, const OperatorContext& c, core::Span<const float> qSource,
+                      core::Span<const float> qTarget, core::Span<float> out);
+
+}  // namespace rime::film

@@ -1,0 +1,105 @@
+#include "film/surfactant_solve.h"
+
+#include "core/error.h"
+#include "core/parallel.h"
+
+namespace rime::film {
+
+using core::Vec3d;
+using core::Vec3f;
+
+namespace detail {
+
+// The lagged coefficient fields of eq. (9). A free function: nvcc allows no
+// extended lambda inside a constructor.
+void surfactantCoefficients(core::Device d, const OperatorContext& c, core::Span<const float> gammaStar,
+                            core::Span<const float> thickness, core::Span<const float> temperature,
+                            const SurfactantParams& params, double* c0, double* k, Vec3d* b) {
+    const int64_t n = c.targetCount;
+    core::Buffer<double> invEta(d, n), temp(d, n);
+    core::Buffer<Vec3d> gInvEta(d, n), gT(d, n);
+    double* ie = invEta.data();
+    double* tt = temp.data();
+    const float* eta = thickness.data();
+    const float* T = temperature.data();
+    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+        ie[i] = 1.0 / eta[i];
+        tt[i] = T[i];
+    });
+    Vec3d* gie = gInvEta.data();
+    Vec3d* gt = gT.data();
+    const float* gs = gammaStar.data();
+    const double kappa = params.kappa(), dt = params.dt;
+    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+        gie[i] = gradientAt<double>(c, i, ie[i], ie);
+        gt[i] = gradientAt<double>(c, i, tt[i], tt);
+    });
+    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+        const double lapT = laplacianAt<double>(c, i, tt[i], tt);
+        c0[i] = kappa * (dot(gie[i], gt[i]) + ie[i] * lapT) - 1.0 / (dt * gs[i]);
+        b[i] = (gie[i] * tt[i] + gt[i] * (2.0 * ie[i])) * kappa;
+        k[i] = kappa * tt[i] * ie[i];
+    });
+}
+
+}  // namespace detail
+
+SurfactantSystem::SurfactantSystem(core::Device d, const OperatorContext& c,
+                                   core::Span<const float> gammaStar, core::Span<const float> thickness,
+                                   core::Span<const float> temperature, const SurfactantParams& params)
+    : mDevice(d), mC(c), mParams(params), mC0(d, c.targetCount), mK(d, c.targetCount),
+      mB(d, c.targetCount), mGrad(d, c.targetCount) {
+    const int64_t n = c.targetCount;
+    if (gammaStar.size() != n || thickness.size() != n || temperature.size() != n)
+        throw Error("surfactant system: field sizes do not match the surface set");
+    detail::surfactantCoefficients(d, c, gammaStar, thickness, temperature, params, mC0.data(), mK.data(),
+                                   mB.data());
+}
+
+void SurfactantSystem::apply(const core::Buffer<double>& xBuf, core::Buffer<double>& yBuf) const {
+    const OperatorContext c = mC;
+    const double* x = xBuf.data();
+    double* y = yBuf.data();
+    Vec3d* g = mGrad.data();
+    const double* c0 = mC0.data();
+    const double* k = mK.data();
+    const Vec3d* b = mB.data();
+    core::ParallelFor(mDevice, c.targetCount, RIME_XPU_LAMBDA(int64_t i) { g[i] = gradientAt<double>(c, i, x[i], x); });
+    core::ParallelFor(mDevice, c.targetCount, RIME_XPU_LAMBDA(int64_t i) {
+        y[i] = c0[i] * x[i] + dot(b[i], g[i]) + k[i] * adjointDivergenceAt<double>(c, i, g[i], g);
+    });
+}
+
+core::Buffer<double> SurfactantSystem::rhs(core::Span<const Vec3f> velocity,
+                                           core::Span<const Vec3f> force) const {
+    const int64_t n = mC.targetCount;
+    if (velocity.size() != n || force.size() != n)
+        throw Error("surfactant system: velocity or force has the wrong size");
+    core::Buffer<Vec3d> u(mDevice, n), f(mDevice, n);
+    core::Buffer<double> out(mDevice, n);
+    Vec3d* ud = u.data();
+    Vec3d* fd = f.data();
+    const Vec3f* us = velocity.data();
+    const Vec3f* fs = force.data();
+    core::ParallelFor(mDevice, n, RIME_XPU_LAMBDA(int64_t i) {
+        ud[i] = {us[i].x, us[i].y, us[i].z};
+        fd[i] = {fs[i].x, fs[i].y, fs[i].z};
+    });
+    const OperatorContext c = mC;
+    const double dt = mParams.dt, rho = mParams.density;
+    double* o = out.data();
+    core::ParallelFor(mDevice, n, RIME_XPU_LAMBDA(int64_t i) {
+        o[i] = divergenceAt<double>(c, i, ud[i], ud) - 1.0 / dt +
+               dt / rho * divergenceAt<double>(c, i, fd[i], fd);
+    });
+    return out;
+}
+
+KrylovResult SurfactantSystem::solve(const core::Buffer<double>& rhs, core::Buffer<double>& gamma,
+                                     const KrylovOptions& options) const {
+    if (rhs.size() != size() || gamma.size() != size())
+        throw Error("surfactant system: rhs or solution has the wrong size");
+    return solveLinear(mDevice, *this, rhs, gamma, options);
+}
+
+}  // namespace rime::film

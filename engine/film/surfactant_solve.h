@@ -1,0 +1,69 @@
+// The implicit surfactant equation (9) of the freezing supplement as a real
+// linear system on a surface set (E), solved matrix-free by BiCGSTAB:
+//
+//   c0 G + b . grad_s G + k div_s(grad_s G) = rhs,
+//   c0  = kappa (grad_s(1/eta) . grad_s T + (1/eta) lap_s T) - 1/(dt G*)
+//   b   = kappa (T grad_s(1/eta) + (2/eta) grad_s T)
+//   k   = kappa T / eta,           kappa = dt 2 Rbar s / rho
+//   rhs = div_s u* - 1/dt + dt (grad_s(1/rho) . f + (1/rho) div_s f)
+//
+// G is the surfactant concentration (mol/m^2), T, eta and G* are lagged
+// (starred) values. It is eq. (9) after the typo fixes of freezing.md:
+// eq. (7) must read div u = 1/dt - G/(dt G*), and in eq. (6) grad_s(1/rho)
+// in the Marangoni term is grad_s(1/eta*); (9) itself is consistent. The
+// Laplacian of G is div_s(grad_s G), as the supplement prescribes (its wide
+// stencil leaves checkerboard modes to the well-conditioned c0 term); lap_s T
+// is eq. (12)'s Laplacian. s is the Marangoni amplification (MELP: 1000).
+// rho is uniform here, so grad_s(1/rho) = 0.
+#pragma once
+
+#include "core/buffer.h"
+#include "core/device.h"
+#include "core/span.h"
+#include "core/vec.h"
+#include "film/krylov.h"
+#include "film/operators.h"
+
+namespace rime::film {
+
+struct SurfactantParams {
+    double dt = 1.0 / 30.0;            // s
+    double gasConstant = 8.314462618;  // J/(mol K), Rbar
+    double marangoniScale = 1.0;       // s: amplification of Rbar in gamma = gamma0 - s Rbar T G
+    double density = 1000.0;           // kg/m^3, rho
+    double kappa() const { return dt * 2.0 * gasConstant * marangoniScale / density; }
+};
+
+class SurfactantSystem : public LinearOperator {
+public:
+    // `c` is the surface set's self context; fields are per target point.
+    SurfactantSystem(core::Device d, const OperatorContext& c, core::Span<const float> gammaStar,
+                     core::Span<const float> thickness, core::Span<const float> temperature,
+                     const SurfactantParams& params);
+
+    // y = A x.
+    void apply(const core::Buffer<double>& x, core::Buffer<double>& y) const override;
+
+    // rhs = div_s u* - 1/dt + (dt/rho) div_s f (uniform rho), from the
+    // tangential velocity u* and tangential force density f (N/m^3) on the set.
+    core::Buffer<double> rhs(core::Span<const core::Vec3f> velocity,
+                             core::Span<const core::Vec3f> force) const;
+
+    KrylovResult solve(const core::Buffer<double>& rhs, core::Buffer<double>& gamma,
+                       const KrylovOptions& options) const;
+
+    int64_t size() const { return mC.targetCount; }
+    const core::Buffer<double>& c0() const { return mC0; }
+    const core::Buffer<core::Vec3d>& b() const { return mB; }
+    const core::Buffer<double>& k() const { return mK; }
+
+private:
+    core::Device mDevice;
+    OperatorContext mC;
+    SurfactantParams mParams;
+    core::Buffer<double> mC0, mK;
+    core::Buffer<core::Vec3d> mB;
+    mutable core::Buffer<core::Vec3d> mGrad;  // scratch of apply()
+};
+
+}  // namespace rime::film

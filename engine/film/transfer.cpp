@@ -1,0 +1,185 @@
+#include "film/transfer.h"
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "film/kernel.h"
+#include "film/small_linalg.h"
+
+namespace rime::film {
+
+using core::Vec3d;
+using core::Vec3f;
+
+void transferWeightSums(core::Device d, core::Span<const Vec3f> lPositions,
+                        core::Span<const Vec3f> ePositions, const Neighborhood& lToE,
+                        core::Span<float> sums) {
+    if (lToE.targetCount() != lPositions.size() || sums.size() != lPositions.size())
+        throw Error("transferWeightSums: sizes do not match");
+    const NeighborView nb = lToE.view();
+    const float h = lToE.radius;
+    const Vec3f* xl = lPositions.data();
+    const Vec3f* xe = ePositions.data();
+    float* s = sums.data();
+    core::ParallelFor(d, lPositions.size(), RIME_XPU_LAMBDA(int64_t p) {
+        float sum = 0.0f;
+        for (uint64_t k = nb.begin(p); k < nb.end(p); ++k)
+            sum += QuinticKernel::w3(length(xl[p] - xe[nb.indices[k]]), h);
+        s[p] = sum;
+    });
+}
+
+namespace {
+
+// Accumulate and round per element type (nvcc refuses if-constexpr on
+// captured variables inside extended lambdas).
+RIME_XPU_INLINE void accumulate(double& acc, double f, float a) { acc += f * a; }
+RIME_XPU_INLINE void accumulate(Vec3d& acc, double f, const Vec3f& a) {
+    acc.x += f * a.x;
+    acc.y += f * a.y;
+    acc.z += f * a.z;
+}
+RIME_XPU_INLINE float rounded(double a) { return static_cast<float>(a); }
+RIME_XPU_INLINE Vec3f rounded(const Vec3d& a) {
+    return {static_cast<float>(a.x), static_cast<float>(a.y), static_cast<float>(a.z)};
+}
+
+template <typename T, typename Acc>
+void splat(core::Device d, core::Span<const Vec3f> ePositions, core::Span<const Vec3f> lPositions,
+           const Neighborhood& eToL, core::Span<const float> weightSums, core::Span<const T> amount,
+           core::Span<T> out) {
+    if (eToL.targetCount() != ePositions.size() || out.size() != ePositions.size() ||
+        amount.size() != lPositions.size() || weightSums.size() != lPositions.size())
+        throw Error("splatConservative: sizes do not match");
+    const NeighborView nb = eToL.view();
+    const float h = eToL.radius;
+    const Vec3f* xl = lPositions.data();
+    const Vec3f* xe = ePositions.data();
+    const float* S = weightSums.data();
+    const T* a = amount.data();
+    T* o = out.data();
+    core::ParallelFor(d, ePositions.size(), RIME_XPU_LAMBDA(int64_t e) {
+        Acc acc{};
+        for (uint64_t k = nb.begin(e); k < nb.end(e); ++k) {
+            const uint32_t p = nb.indices[k];
+            // The same float expression as in transferWeightSums, so the
+            // weights of one L particle sum to exactly S_p's terms.
+            const float w = QuinticKernel::w3(length(xl[p] - xe[e]), h);
+            if (w == 0.0f) continue;
+            accumulate(acc, static_cast<double>(w) / S[p], a[p]);
+        }
+        o[e] = rounded(acc);
+    });
+}
+
+}  // namespace
+
+void splatConservative(core::Device d, core::Span<const Vec3f> ePositions,
+                       core::Span<const Vec3f> lPositions, const Neighborhood& eToL,
+                       core::Span<const float> weightSums, core::Span<const float> amount,
+                       core::Span<float> out) {
+    splat<float, double>(d, ePositions, lPositions, eToL, weightSums, amount, out);
+}
+
+void splatConservative(core::Device d, core::Span<const Vec3f> ePositions,
+                       core::Span<const Vec3f> lPositions, const Neighborhood& eToL,
+                       core::Span<const float> weightSums, core::Span<const Vec3f> amount,
+                       core::Span<Vec3f> out) {
+    splat<Vec3f, Vec3d>(d, ePositions, lPositions, eToL, weightSums, amount, out);
+}
+
+void interpolateShepard(core::Device d, core::Span<const Vec3f> ePositions,
+                        core::Span<const Vec3f> lPositions, const Neighborhood& eToL,
+                        core::Span<const float> q, float fallback, core::Span<float> out) {
+    if (eToL.targetCount() != ePositions.size() || out.size() != ePositions.size() ||
+        q.size() != lPositions.size())
+        throw Error("interpolateShepard: sizes do not match");
+    const NeighborView nb = eToL.view();
+    const float h = eToL.radius;
+    const Vec3f* xl = lPositions.data();
+    const Vec3f* xe = ePositions.data();
+    const float* qs = q.data();
+    float* o = out.data();
+    core::ParallelFor(d, ePositions.size(), RIME_XPU_LAMBDA(int64_t e) {
+        double sw = 0.0, sq = 0.0;
+        for (uint64_t k = nb.begin(e); k < nb.end(e); ++k) {
+            const uint32_t p = nb.indices[k];
+            const double w = QuinticKernel::w3(length(xl[p] - xe[e]), h);
+            sw += w;
+            sq += w * qs[p];
+        }
+        o[e] = sw > 0.0 ? static_cast<float>(sq / sw) : fallback;
+    });
+}
+
+void gatherApic(core::Device d, const ParticleSet& e, ParticleSet& l, const Neighborhood& lToE) {
+    if (lToE.targetCount() != l.size()) throw Error("gatherApic: neighbourhood is not L's");
+    const NeighborView nb = lToE.view();
+    const float h = lToE.radius;
+    const Vec3f* xe = e.data<Attr::Position>();
+    const Vec3f* ve = e.data<Attr::Velocity>();
+    const Vec3f* xl = l.data<Attr::Position>();
+    const Vec3f* nl = l.data<Attr::Normal>();
+    Vec3f* vl = l.data<Attr::Velocity>();
+    Vec3f* cx = l.data<Attr::AffineX>();
+    Vec3f* cy = l.data<Attr::AffineY>();
+    Vec3f* cz = l.data<Attr::AffineZ>();
+    core::ParallelFor(d, l.size(), RIME_XPU_LAMBDA(int64_t p) {
+        Vec3f t1, t2;
+        orthonormalBasis(nl[p], &t1, &t2);
+        // Weighted moments in p's tangent frame (u, s in units of h).
+        double sw = 0.0, su = 0.0, ss = 0.0, suu = 0.0, sus = 0.0, sss = 0.0;
+        Vec3d sv{}, svu{}, svs{};
+        const double ih = 1.0 / h;
+        for (uint64_t k = nb.begin(p); k < nb.end(p); ++k) {
+            const uint32_t j = nb.indices[k];
+            const Vec3f dx = xe[j] - xl[p];
+            const double w = QuinticKernel::w3(length(dx), h);
+            if (w <= 0.0) continue;
+            const double u = dot(dx, t1) * ih, s = dot(dx, t2) * ih;
+            const Vec3d vj{ve[j].x, ve[j].y, ve[j].z};
+            sw += w;
+            su += w * u;
+            ss += w * s;
+            suu += w * u * u;
+            sus += w * u * s;
+            sss += w * s * s;
+            sv += vj * w;
+            svu += vj * (w * u);
+            svs += vj * (w * s);
+        }
+        if (!(sw > 0.0)) {
+            vl[p] = cx[p] = cy[p] = cz[p] = Vec3f{};
+            return;
+        }
+        // Weighted linear fit v(x) = v_p + G (x - x_p), G tangential, about
+        // the weighted centroid: B and D centred, G = B D^-1. Centring makes
+        // the gather exact for affine fields on irregular E neighbourhoods,
+        // where sum w (x_e - x_p) != 0 (APIC's B-spline identity does not hold).
+        const double ub = su / sw, sb = ss / sw;
+        const Vec3d vb = sv / sw;
+        const double D00 = suu / sw - ub * ub, D01 = sus / sw - ub * sb, D11 = sss / sw - sb * sb;
+        const Vec3d B0 = svu / sw - vb * ub, B1 = svs / sw - vb * sb;
+        const double det = D00 * D11 - D01 * D01;
+        Vec3d g0{}, g1{};  // per unit of h
+        if (det > 1e-8 * (D00 + D11) * (D00 + D11)) {
+            const double i00 = D11 / det, i01 = -D01 / det, i11 = D00 / det;
+            g0 = B0 * i00 + B1 * i01;
+            g1 = B0 * i01 + B1 * i11;
+        }
+        const Vec3d v = vb - g0 * ub - g1 * sb;
+        g0 = g0 * ih;
+        g1 = g1 * ih;
+        vl[p] = {static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)};
+        // C = g0 t1^T + g1 t2^T, stored by rows.
+        const Vec3d T1{t1.x, t1.y, t1.z}, T2{t2.x, t2.y, t2.z};
+        auto row = [&](double a0, double a1) {
+            return Vec3f{static_cast<float>(a0 * T1.x + a1 * T2.x), static_cast<float>(a0 * T1.y + a1 * T2.y),
+                         static_cast<float>(a0 * T1.z + a1 * T2.z)};
+        };
+        cx[p] = row(g0.x, g1.x);
+        cy[p] = row(g0.y, g1.y);
+        cz[p] = row(g0.z, g1.z);
+    });
+}
+
+}  // namespace rime::film

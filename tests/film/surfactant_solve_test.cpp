@@ -1,0 +1,235 @@
+// Eq. (9) as a linear system, on the E set of a 5 cm sphere (1200 points,
+// h = 4 dx_E, MELP's sizes), dt = 1/30 s, thickness and G* varying:
+//  - physical EOS (amplification 1) with T varying 30 K over the bubble:
+//    discrete manufactured solution (rhs = A G_exact) solved to the stated
+//    tolerance, and the continuous one (rhs from the analytic operator on
+//    the sphere) matched to discretisation error;
+//  - MELP's amplification 1000 with uniform T: the stiff system is still
+//    solved to tolerance (several hundred iterations);
+//  - bit-identical iterates for 1 and 2 CPU threads.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "core/parallel.h"
+#include "film/surfactant_solve.h"
+#include "film_test_util.h"
+#include "support/devices.h"
+
+namespace {
+
+using rime::core::Buffer;
+using rime::core::Device;
+using rime::core::Vec3d;
+using rime::core::Vec3f;
+using namespace rime::film;
+using rime::film::testing::makeSphere;
+using rime::film::testing::SurfaceFixture;
+
+constexpr double kR = 0.05, kT0 = 300.0, kEta0 = 5e-7, kG0 = 1e-7;
+const Vec3d kTau{0.0, 0.0, 0.05 * kT0 / kR};  // grad T (K/m): 30 K over the diameter
+const Vec3d kEps{0.2 * kEta0 / kR, 0.0, 0.0};      // grad eta
+const Vec3d kStar{0.0, 0.1 * kG0 / kR, 0.0};       // grad G*
+const Vec3d kGam{0.1 * kG0 / kR, 0.2 * kG0 / kR, 0.2 * kG0 / kR};  // grad G_exact
+
+struct Config {
+    double marangoniScale;
+    Vec3d gradT;
+};
+const Config kPhysical{1.0, kTau};
+const Config kMelpUniformT{1000.0, {}};
+
+SurfactantParams params(const Config& s) {
+    SurfactantParams p;
+    p.dt = 1.0 / 30.0;
+    p.marangoniScale = s.marangoniScale;
+    return p;
+}
+
+struct Problem {
+    SurfaceFixture e;
+    std::vector<Vec3f> P;
+    std::vector<float> gammaStar, eta, T;
+    std::vector<double> exact, analyticRhs;
+    SurfactantParams sp;
+    Problem(Device d, const Config& setup)
+        : e(makeSphere(SetKind::E, d, 1200, static_cast<float>(kR), 4.0f)), sp(params(setup)) {
+        P = e.set.buffer<Attr::Position>().toHost();
+        const Vec3d tau = setup.gradT;
+        const double kappa = sp.kappa();
+        for (const Vec3f& pf : P) {
+            const Vec3d x{pf.x, pf.y, pf.z};
+            const Vec3d n = x / std::sqrt(dot(x, x));
+            auto proj = [&](const Vec3d& a) { return a - n * dot(a, n); };
+            const double t = kT0 + dot(tau, x), h = kEta0 + dot(kEps, x), gs = kG0 + dot(kStar, x);
+            const double g = kG0 + dot(kGam, x);
+            T.push_back(static_cast<float>(t));
+            eta.push_back(static_cast<float>(h));
+            gammaStar.push_back(static_cast<float>(gs));
+            exact.push_back(g);
+            // Linear functions on the sphere: grad_s f = P a, lap_s f = -2 a.x / R^2.
+            const Vec3d gInvEta = proj(kEps) * (-1.0 / (h * h));
+            const Vec3d gT = proj(tau);
+            const double lapT = -2.0 * dot(tau, x) / (kR * kR);
+            const double c0 = kappa * (dot(gInvEta, gT) + lapT / h) - 1.0 / (sp.dt * gs);
+            const Vec3d b = (gInvEta * t + gT * (2.0 / h)) * kappa;
+            const double k = kappa * t / h;
+            analyticRhs.push_back(c0 * g + dot(b, proj(kGam)) + k * (-2.0 * dot(kGam, x) / (kR * kR)));
+        }
+    }
+    SurfactantSystem system(Device d, Buffer<float>& gs, Buffer<float>& et, Buffer<float>& tt) {
+        gs = Buffer<float>::fromHost(d, gammaStar);
+        et = Buffer<float>::fromHost(d, eta);
+        tt = Buffer<float>::fromHost(d, T);
+        return SurfactantSystem(d, selfContext(e.set, e.self), gs.span(), et.span(), tt.span(), sp);
+    }
+};
+
+// ||a - b|| / ||b - G0||: relative to G's variation, not its mean.
+double variationError(const std::vector<double>& a, const std::vector<double>& b) {
+    double num = 0, den = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+        num += (a[i] - b[i]) * (a[i] - b[i]);
+        den += (b[i] - kG0) * (b[i] - kG0);
+    }
+    return std::sqrt(num / den);
+}
+
+class FilmSurfactantTest : public ::testing::TestWithParam<Device> {};
+
+void discreteManufactured(Device d, const Config& setup, const char* label,
+                          KrylovMethod method = KrylovMethod::BiCgStab) {
+    Problem pb(d, setup);
+    Buffer<float> gs, et, tt;
+    const SurfactantSystem sys = pb.system(d, gs, et, tt);
+    Buffer<double> exact = Buffer<double>::fromHost(d, pb.exact), rhs(d, sys.size());
+    sys.apply(exact, rhs);
+    std::vector<double> guess(pb.gammaStar.begin(), pb.gammaStar.end());
+    Buffer<double> x = Buffer<double>::fromHost(d, guess);
+    KrylovOptions opt;
+    opt.tolerance = 1e-10;
+    opt.maxIterations = 2000;
+    opt.method = method;
+    const KrylovResult r = sys.solve(rhs, x, opt);
+    const double err = variationError(x.toHost(), pb.exact);
+    std::printf("  %s: %d iterations, residual %.2e, error %.2e of G's variation\n", label, r.iterations,
+                r.residual, err);
+    EXPECT_TRUE(r.converged);
+    EXPECT_LE(r.residual, 1e-10);
+    EXPECT_LE(err, 1e-6);
+}
+
+TEST_P(FilmSurfactantTest, DiscreteManufacturedSolutionPhysicalEos) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    discreteManufactured(GetParam(), kPhysical, "physical EOS, varying T");
+}
+
+TEST_P(FilmSurfactantTest, DiscreteManufacturedSolutionGmres) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    discreteManufactured(GetParam(), kPhysical, "GMRES(50), physical EOS, varying T", KrylovMethod::Gmres);
+}
+
+TEST_P(FilmSurfactantTest, DiscreteManufacturedSolutionMelpAmplification) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    discreteManufactured(GetParam(), kMelpUniformT, "amplification 1000, uniform T");
+}
+
+TEST_P(FilmSurfactantTest, ContinuousManufacturedSolution) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    const Device d = GetParam();
+    Problem pb(d, kPhysical);
+    Buffer<float> gs, et, tt;
+    const SurfactantSystem sys = pb.system(d, gs, et, tt);
+    Buffer<double> rhs = Buffer<double>::fromHost(d, pb.analyticRhs);
+    std::vector<double> guess(pb.gammaStar.begin(), pb.gammaStar.end());
+    Buffer<double> x = Buffer<double>::fromHost(d, guess);
+    KrylovOptions opt;
+    opt.tolerance = 1e-10;
+    opt.maxIterations = 2000;
+    const KrylovResult r = sys.solve(rhs, x, opt);
+    const double err = variationError(x.toHost(), pb.exact);
+    std::printf("  continuous: %d iterations, residual %.2e, error %.2e of G's variation\n", r.iterations,
+                r.residual, err);
+    EXPECT_TRUE(r.converged);
+    EXPECT_LE(err, 0.05);
+}
+
+// rhs = div_s u* - 1/dt + (dt/rho) div_s f, with u* = grad_s z and
+// f = (rho/dt) grad_s z: each divergence is lap_s z = -2z/R^2.
+TEST_P(FilmSurfactantTest, RightHandSide) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    const Device d = GetParam();
+    Problem pb(d, kPhysical);
+    Buffer<float> gs, et, tt;
+    const SurfactantSystem sys = pb.system(d, gs, et, tt);
+    std::vector<Vec3f> u, f;
+    for (const Vec3f& x : pb.P) {
+        const Vec3f n = x / static_cast<float>(kR);
+        u.push_back(Vec3f{0, 0, 1} - n * n.z);
+        f.push_back(u.back() * static_cast<float>(pb.sp.density / pb.sp.dt));
+    }
+    Buffer<Vec3f> ub = Buffer<Vec3f>::fromHost(d, u), fb = Buffer<Vec3f>::fromHost(d, f);
+    const auto rhs = sys.rhs(ub.span(), fb.span()).toHost();
+    double num = 0, den = 0;
+    for (size_t i = 0; i < rhs.size(); ++i) {
+        const double exact = 2.0 * (-2.0 * pb.P[i].z / (kR * kR));
+        const double got = rhs[i] + 1.0 / pb.sp.dt;
+        num += (got - exact) * (got - exact);
+        den += exact * exact;
+    }
+    std::printf("  rhs: relative L2 error %.2e\n", std::sqrt(num / den));
+    EXPECT_LE(std::sqrt(num / den), 0.05);
+}
+
+RIME_INSTANTIATE_DEVICES(FilmSurfactantTest);
+
+// The table of docs/film.md: BiCGSTAB on the continuous manufactured problem
+// against the Marangoni amplification, with and without the T gradient
+// (slow; run with --gtest_also_run_disabled_tests).
+TEST(FilmSurfactantStudy, DISABLED_AmplificationTable) {
+    for (KrylovMethod method : {KrylovMethod::BiCgStab, KrylovMethod::Gmres})
+    for (const Vec3d& tau : {Vec3d{}, kTau})
+        for (double scale : {1.0, 10.0, 100.0, 1000.0}) {
+            Problem pb(Device::Cpu, Config{scale, tau});
+            Buffer<float> gs, et, tt;
+            const SurfactantSystem sys = pb.system(Device::Cpu, gs, et, tt);
+            Buffer<double> rhs = Buffer<double>::fromHost(Device::Cpu, pb.analyticRhs);
+            std::vector<double> guess(pb.gammaStar.begin(), pb.gammaStar.end());
+            Buffer<double> x = Buffer<double>::fromHost(Device::Cpu, guess);
+            KrylovOptions opt;
+            opt.tolerance = 1e-10;
+            opt.method = method;
+            opt.maxIterations = method == KrylovMethod::Gmres ? 4000 : 2000;  // equal matvec budgets
+            const KrylovResult r = sys.solve(rhs, x, opt);
+            const auto c0 = sys.c0().toHost();
+            int positive = 0;
+            for (double c : c0) positive += c > 0.0;
+            std::printf("  %s scale %6.0f  dT %4.1f K: %4d iterations, residual %.2e, error %.2e, c0 > 0 at %d of %zu\n",
+                        method == KrylovMethod::Gmres ? "GMRES(50)" : "BiCGSTAB ", scale, 2.0 * kR * tau.z, r.iterations, r.residual, variationError(x.toHost(), pb.exact),
+                        positive, c0.size());
+        }
+}
+
+TEST(FilmSurfactantDeterminism, BitIdenticalForOneAndTwoThreads) {
+    std::vector<double> out[2];
+    for (int t = 0; t < 2; ++t) {
+        rime::core::setThreadCount(t + 1);
+        Problem pb(Device::Cpu, kPhysical);
+        Buffer<float> gs, et, tt;
+        const SurfactantSystem sys = pb.system(Device::Cpu, gs, et, tt);
+        Buffer<double> rhs = Buffer<double>::fromHost(Device::Cpu, pb.analyticRhs);
+        std::vector<double> guess(pb.gammaStar.begin(), pb.gammaStar.end());
+        Buffer<double> x = Buffer<double>::fromHost(Device::Cpu, guess);
+        KrylovOptions opt;
+        opt.maxIterations = 50;  // not converged: the iterates themselves must agree
+        sys.solve(rhs, x, opt);
+        out[t] = x.toHost();
+    }
+    rime::core::setThreadCount(0);
+    ASSERT_EQ(out[0].size(), out[1].size());
+    EXPECT_EQ(0, std::memcmp(out[0].data(), out[1].data(), out[0].size() * sizeof(double)));
+}
+
+}  // namespace
