@@ -343,21 +343,6 @@ bool samplePlastic(const Material& m, const Frame& frame, const Vec3d& woL, doub
 
 }  // namespace
 
-bool isDeltaMaterial(const Material& m) {
-    switch (m.type) {
-        case MaterialType::Diffuse:
-        case MaterialType::Plastic:
-            return false;
-        case MaterialType::Dielectric:
-            return isSmooth(m) || isIndexMatched(m);
-        case MaterialType::Conductor:
-            return isSmooth(m);
-        case MaterialType::SoapFilm:
-            return true;
-    }
-    return true;
-}
-
 Spectrum filmTransmittance(const Material& m, double cosTheta, double thickness) {
     if (m.type != MaterialType::SoapFilm || !m.filmTable.values) return {};
     const Rgb t = m.filmTable.transmittance(thickness >= 0 ? thickness : m.filmThickness, cosTheta);
@@ -366,19 +351,14 @@ Spectrum filmTransmittance(const Material& m, double cosTheta, double thickness)
 
 bool sampleBsdf(const Material& m, const Vec3d& wo, const Vec3d& n, double uLobe, double u1,
                 double u2, BsdfSample& out, double filmThickness) {
+    if (m.type == MaterialType::Diffuse) return sampleDiffuse(m, wo, n, u1, u2, out);
     const double cosO = dot(wo, n);
     if (cosO == 0) return false;
     const Vec3d side = cosO > 0 ? n : -n;  // normal on wo's side
     out = BsdfSample{};
     switch (m.type) {
-        case MaterialType::Diffuse: {
-            const Vec3d local = cosineHemisphere(u1, u2);
-            if (local.z <= 0) return false;
-            out.wi = Frame(side).toWorld(local);
-            out.pdf = local.z * kInvPi;
-            out.weight = m.albedo;  // (Kd/π)·cos / (cos/π)
-            return true;
-        }
+        case MaterialType::Diffuse:
+            return false;  // handled above
         case MaterialType::SoapFilm:
             return sampleSoapFilm(m, filmThickness >= 0 ? filmThickness : m.filmThickness, wo,
                                   side, std::abs(cosO), uLobe, out);
@@ -409,13 +389,10 @@ bool sampleBsdf(const Material& m, const Vec3d& wo, const Vec3d& n, double uLobe
 }
 
 Spectrum evalBsdf(const Material& m, const Vec3d& wo, const Vec3d& wi, const Vec3d& n) {
+    if (m.type == MaterialType::Diffuse) return evalDiffuse(m, wo, wi, n);
     if (isDeltaMaterial(m)) return {};
     const double cosO = dot(wo, n);
     if (cosO == 0) return {};
-    if (m.type == MaterialType::Diffuse) {
-        if (cosO * dot(wi, n) <= 0) return {};
-        return m.albedo * kInvPi;
-    }
     const Frame frame(cosO > 0 ? n : -n);
     const Vec3d woL = frame.toLocal(wo), wiL = frame.toLocal(wi);
     switch (m.type) {
@@ -431,14 +408,10 @@ Spectrum evalBsdf(const Material& m, const Vec3d& wo, const Vec3d& wi, const Vec
 }
 
 double pdfBsdf(const Material& m, const Vec3d& wo, const Vec3d& wi, const Vec3d& n) {
+    if (m.type == MaterialType::Diffuse) return pdfDiffuse(wo, wi, n);
     if (isDeltaMaterial(m)) return 0;
     const double cosO = dot(wo, n);
     if (cosO == 0) return 0;
-    if (m.type == MaterialType::Diffuse) {
-        const double ci = dot(wi, n);
-        if (cosO * ci <= 0) return 0;
-        return std::abs(ci) * kInvPi;
-    }
     const Frame frame(cosO > 0 ? n : -n);
     const Vec3d woL = frame.toLocal(wo), wiL = frame.toLocal(wi);
     switch (m.type) {

@@ -16,6 +16,7 @@
 #include <string_view>
 
 #include "core/vec.h"
+#include "render/sampling.h"
 #include "render/spectrum.h"
 #include "render/thin_film_rgb.h"
 
@@ -125,7 +126,20 @@ struct BsdfSample {
 // Returns 1 under total internal reflection.
 double fresnelDielectric(double cosI, double eta);
 
-bool isDeltaMaterial(const Material& m);
+inline bool isDeltaMaterial(const Material& m) {
+    switch (m.type) {
+        case MaterialType::Diffuse:
+        case MaterialType::Plastic:
+            return false;
+        case MaterialType::Dielectric:
+            return m.roughness == 0 || m.ior == 1;  // smooth, or index-matched (invisible)
+        case MaterialType::Conductor:
+            return m.roughness == 0;
+        case MaterialType::SoapFilm:
+            return true;
+    }
+    return true;
+}
 
 // Straight-through transmittance of a soap film at incidence cosine cosTheta (zero for other
 // materials) in the RGB mode: what a shadow ray crossing the film keeps. `thickness` (m)
@@ -151,5 +165,35 @@ bool sampleBsdf(const Material& m, const Vec3d& wo, const Vec3d& n, double uLobe
 // f(wo, wi) without the cosine; zero for delta materials.
 Spectrum evalBsdf(const Material& m, const Vec3d& wo, const Vec3d& wi, const Vec3d& n);
 double pdfBsdf(const Material& m, const Vec3d& wo, const Vec3d& wi, const Vec3d& n);
+
+// The Lambertian lobe, inline: diffuse is the common case of the integrator's inner loop,
+// where the calls cost more than the arithmetic. sampleBsdf/evalBsdf/pdfBsdf use these too.
+inline bool sampleDiffuse(const Material& m, const Vec3d& wo, const Vec3d& n, double u1,
+                          double u2, BsdfSample& out) {
+    const double cosO = dot(wo, n);
+    if (cosO == 0) return false;
+    const Vec3d local = cosineHemisphere(u1, u2);
+    if (local.z <= 0) return false;
+    // Field by field: `out = BsdfSample{}` compiled to a stack temporary whose unaligned copy
+    // stalled on store forwarding.
+    out.wi = Frame(cosO > 0 ? n : -n).toWorld(local);  // about the normal on wo's side
+    out.weight = m.albedo;  // (Kd/π)·cos / (cos/π)
+    out.pdf = local.z * kInvPi;
+    out.delta = false;
+    out.radianceScale = 1;
+    out.passThrough = false;
+    return true;
+}
+inline Spectrum evalDiffuse(const Material& m, const Vec3d& wo, const Vec3d& wi,
+                            const Vec3d& n) {
+    const double cosO = dot(wo, n);
+    if (cosO == 0 || cosO * dot(wi, n) <= 0) return {};
+    return m.albedo * kInvPi;
+}
+inline double pdfDiffuse(const Vec3d& wo, const Vec3d& wi, const Vec3d& n) {
+    const double cosO = dot(wo, n), ci = dot(wi, n);
+    if (cosO == 0 || cosO * ci <= 0) return 0;
+    return std::abs(ci) * kInvPi;
+}
 
 }  // namespace rime::render

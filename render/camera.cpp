@@ -24,12 +24,16 @@ Camera::Camera(const CameraDesc& desc, int width, int height)
     mUp = cross(mRight, mForward);
     mHalfHeight = std::tan(0.5 * desc.verticalFovDegrees * kPi / 180);
     mHalfWidth = mHalfHeight * static_cast<double>(width) / static_cast<double>(height);
+    mTwoOverWidth = 2.0 / width;
+    mTwoOverHeight = 2.0 / height;
 }
 
 void Camera::generateRay(double fx, double fy, double u1, double u2, Vec3d& origin,
                          Vec3d& direction) const {
-    const double sx = (2 * fx / mWidth - 1) * mHalfWidth;
-    const double sy = (1 - 2 * fy / mHeight) * mHalfHeight;
+    // Multiplying by the precomputed 2/width instead of dividing: two divisions fewer per
+    // camera ray (identical bits when the resolution is a power of two).
+    const double sx = (fx * mTwoOverWidth - 1) * mHalfWidth;
+    const double sy = (1 - fy * mTwoOverHeight) * mHalfHeight;
     const Vec3d d = mForward + mRight * sx + mUp * sy;
     if (mDesc.apertureRadius <= 0) {
         origin = mDesc.position;

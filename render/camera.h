@@ -36,6 +36,7 @@ private:
     int mWidth, mHeight;
     Vec3d mForward, mRight, mUp;  // orthonormal, right-handed: right = forward × up
     double mHalfHeight, mHalfWidth;  // of the image plane at distance 1
+    double mTwoOverWidth, mTwoOverHeight;
 };
 
 }  // namespace rime::render

@@ -2,8 +2,14 @@
 
 #include <embree3/rtcore.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <array>
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <string>
@@ -369,7 +375,27 @@ void EmbreeScene::commit() {
 
 namespace {
 
+// Embree reads the ray as 16-byte vectors (org + tnear, dir + time, tfar + mask + id +
+// flags). Four scalar stores followed by one vector load of the same bytes defeat store-to-load
+// forwarding, a stall on every query; the API guide asks for single 16-byte stores, so on x86
+// the ray is written as three vectors (the same values as the scalar fallback).
 void fillRay(RTCRay& ray, const Vec3d& o, const Vec3d& d, double tNear, double tFar) {
+    const float far = std::isfinite(tFar) ? static_cast<float>(tFar)
+                                          : std::numeric_limits<float>::infinity();
+#if defined(__SSE2__)
+    static_assert(offsetof(RTCRay, tnear) == 12 && offsetof(RTCRay, dir_x) == 16 &&
+                  offsetof(RTCRay, time) == 28 && offsetof(RTCRay, tfar) == 32 &&
+                  offsetof(RTCRay, mask) == 36 && offsetof(RTCRay, id) == 40 &&
+                  offsetof(RTCRay, flags) == 44);
+    _mm_store_ps(&ray.org_x, _mm_setr_ps(static_cast<float>(o.x), static_cast<float>(o.y),
+                                         static_cast<float>(o.z), static_cast<float>(tNear)));
+    _mm_store_ps(&ray.dir_x, _mm_setr_ps(static_cast<float>(d.x), static_cast<float>(d.y),
+                                         static_cast<float>(d.z), 0.0f));
+    int farBits;
+    std::memcpy(&farBits, &far, sizeof farBits);
+    _mm_store_si128(reinterpret_cast<__m128i*>(&ray.tfar),
+                    _mm_setr_epi32(farBits, -1, 0, 0));  // mask all ones, id 0, flags 0
+#else
     ray.org_x = static_cast<float>(o.x);
     ray.org_y = static_cast<float>(o.y);
     ray.org_z = static_cast<float>(o.z);
@@ -378,11 +404,11 @@ void fillRay(RTCRay& ray, const Vec3d& o, const Vec3d& d, double tNear, double t
     ray.dir_y = static_cast<float>(d.y);
     ray.dir_z = static_cast<float>(d.z);
     ray.time = 0;
-    ray.tfar = std::isfinite(tFar) ? static_cast<float>(tFar)
-                                   : std::numeric_limits<float>::infinity();
+    ray.tfar = far;
     ray.mask = 0xFFFFFFFFu;
     ray.id = 0;
     ray.flags = 0;
+#endif
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
+#include <type_traits>
 
 #include "core/error.h"
 #include "render/sampling.h"
@@ -32,11 +34,11 @@ bool isSpectralFilm(const Material& m) {
 
 Spectrum absolute(const Spectrum& s) { return {std::abs(s.r), std::abs(s.g), std::abs(s.b)}; }
 
-double offsetScale(const Vec3d& p) {
+inline double offsetScale(const Vec3d& p) {
     return kRayOffset * (1 + std::max(std::abs(p.x), std::max(std::abs(p.y), std::abs(p.z))));
 }
 
-Vec3d offsetOrigin(const Vec3d& p, const Vec3d& n, const Vec3d& towards) {
+inline Vec3d offsetOrigin(const Vec3d& p, const Vec3d& n, const Vec3d& towards) {
     const double e = offsetScale(p);
     return dot(towards, n) >= 0 ? p + n * e : p - n * e;
 }
@@ -85,9 +87,14 @@ Spectrum PathTracer::shadowTransmittance(const Vec3d& origin, const Vec3d& d, do
     return {};  // more films than we follow: count as blocked (a tiny, conservative loss)
 }
 
-PathResult PathTracer::trace(const Vec3d& origin, const Vec3d& direction,
-                             const PixelSampler& sampler) const {
-    PathResult result;
+void PathTracer::trace(const Vec3d& origin, const Vec3d& direction, const PixelSampler& sampler,
+                       PathScratch& scratch, PathResult& result) const {
+    result.radiance = Spectrum();
+    result.hit = false;
+    result.normal = Vec3d{};
+    result.albedo = Spectrum();
+    result.distance = 0;
+    result.rays = 0;
     Spectrum beta(1);
     double radianceScale = 1;  // product of the lobes' radianceScale (η² bookkeeping)
     bool specular = true;      // last vertex was delta (or the camera): no MIS on emission
@@ -95,22 +102,35 @@ PathResult PathTracer::trace(const Vec3d& origin, const Vec3d& direction,
     Vec3d prevP = origin;
     Vec3d o = origin, d = direction;
     const auto& materials = mScene.desc().materials;
-    HeroFilmState hero;
-    if (mSpectralFilms)
-        hero.hero = sampleHeroWavelengths(mSpectral, sampler.bounce(0, kDimWavelength));
+    const bool films = mScene.hasFilms();
+    // HeroFilmState is 168 bytes, and zeroing it per path showed in the profile: without
+    // spectral films every path reads the tracer's inactive state instead (never written).
+    // (Raw storage, not std::optional, which GCC zero-fills whole.)
+    static_assert(std::is_trivially_destructible_v<HeroFilmState>);
+    alignas(HeroFilmState) unsigned char heroStorage[sizeof(HeroFilmState)];
+    HeroFilmState* spectralState = nullptr;
+    if (mSpectralFilms) {
+        spectralState = new (heroStorage) HeroFilmState();
+        spectralState->hero = sampleHeroWavelengths(mSpectral, sampler.bounce(0, kDimWavelength));
+    }
+    const HeroFilmState& hero = spectralState ? *spectralState : mInactiveHero;
 
     // `vertex` counts every surface hit and keys the random dimensions; `depth` counts
     // scattering events only: passing straight through a film is a filter, not a bounce, so
     // it must not cut paths short (their light samples saw through the film already).
     int depth = 0, passes = 0;
+    // intersect() sets every field of the hit, sampleLight() every field of the light sample
+    // when it succeeds, so the caller's scratch needs no clearing.
+    SurfaceHit& hit = scratch.hit;
+    LightSample& ls = scratch.light;
     for (int vertex = 0;; ++vertex) {
-        SurfaceHit hit;
         ++result.rays;
         if (!mScene.intersect(o, d, 0, hit)) {
             const Spectrum le = mScene.escapedRadiance(d);
             if (!le.isBlack()) {
                 const double w = specular ? 1 : powerHeuristic(prevPdf, mScene.escapedPdf(d));
-                result.radiance += hero.rgbWeight() * beta * le * w;
+                // rgbWeight() is exactly 1 before a spectral film: skipping it is bit-exact.
+                result.radiance += (hero.active ? hero.rgbWeight() * beta : beta) * le * w;
             }
             break;
         }
@@ -126,20 +146,21 @@ PathResult PathTracer::trace(const Vec3d& origin, const Vec3d& direction,
         if (!hit.emission.isBlack()) {
             const double w =
                 specular ? 1 : powerHeuristic(prevPdf, mScene.lightPdf(prevP, d, hit));
-            result.radiance += hero.rgbWeight() * beta * hit.emission * w;
+            result.radiance += (hero.active ? hero.rgbWeight() * beta : beta) * hit.emission * w;
         }
         // Delta surfaces decide after sampling whether this is a scattering event.
         const bool delta = isDeltaMaterial(m);
+        const bool diffuse = m.type == MaterialType::Diffuse;
         if (!delta && depth >= mSettings.maxDepth) break;
 
         const Vec3d wo = -d;
         if (!delta) {
-            LightSample ls;
             if (mScene.sampleLight(hit.p, sampler.bounce(vertex, kDimLightSelect),
                                    sampler.bounce(vertex, kDimLightU),
                                    sampler.bounce(vertex, kDimLightV), ls) &&
                 ls.pdf > 0) {
-                const Spectrum f = evalBsdf(m, wo, ls.wi, hit.n);
+                const Spectrum f =
+                    diffuse ? evalDiffuse(m, wo, ls.wi, hit.n) : evalBsdf(m, wo, ls.wi, hit.n);
                 const double cosI = std::abs(dot(ls.wi, hit.n));
                 if (!f.isBlack() && cosI > 0) {
                     const Vec3d so = offsetOrigin(hit.p, hit.n, ls.wi);
@@ -149,17 +170,28 @@ PathResult PathTracer::trace(const Vec3d& origin, const Vec3d& direction,
                         tFar = length(target - so) - 2 * offsetScale(target);
                     }
                     double heroT[HeroWavelengths::kCount] = {1, 1, 1, 1};
-                    const Spectrum tr =
-                        tFar > 0 ? shadowTransmittance(so, ls.wi, tFar, hero, heroT, result.rays)
-                                 : Spectrum();
-                    if (!tr.isBlack()) {
-                        const double w =
-                            ls.delta ? 1 : powerHeuristic(ls.misPdf, pdfBsdf(m, wo, ls.wi, hit.n));
+                    bool visible;
+                    Spectrum tr(1);
+                    if (!(tFar > 0)) {
+                        visible = false;
+                    } else if (!films) {
+                        // Without films the walk is one occlusion query and tr stays 1.
+                        ++result.rays;
+                        visible = !mScene.occluded(so, ls.wi, 0, tFar);
+                    } else {
+                        tr = shadowTransmittance(so, ls.wi, tFar, hero, heroT, result.rays);
+                        visible = !tr.isBlack();
+                    }
+                    if (visible) {
+                        const double bsdfPdf = diffuse ? pdfDiffuse(wo, ls.wi, hit.n)
+                                                       : pdfBsdf(m, wo, ls.wi, hit.n);
+                        const double w = ls.delta ? 1 : powerHeuristic(ls.misPdf, bsdfPdf);
                         const bool spectral = hero.active || heroT[0] != 1 || heroT[1] != 1 ||
                                               heroT[2] != 1 || heroT[3] != 1;
-                        const Spectrum colour = spectral ? hero.rgbWeight(heroT) : Spectrum(1);
-                        result.radiance +=
-                            colour * beta * tr * f * ls.radiance * (cosI * w / ls.pdf);
+                        // The colour and tr factors are exactly 1 when skipped (bit-exact).
+                        Spectrum c = spectral ? hero.rgbWeight(heroT) * beta : beta;
+                        if (films) c *= tr;
+                        result.radiance += c * f * ls.radiance * (cosI * w / ls.pdf);
                     }
                 }
             }
@@ -168,9 +200,11 @@ PathResult PathTracer::trace(const Vec3d& origin, const Vec3d& direction,
         BsdfSample bs;
         const double thickness = filmThicknessAt(hit, m);
         const bool sampled =
-            isSpectralFilm(m)
+            diffuse ? sampleDiffuse(m, wo, hit.n, sampler.bounce(vertex, kDimBsdfU),
+                                    sampler.bounce(vertex, kDimBsdfV), bs)
+            : isSpectralFilm(m)
                 ? sampleSoapFilmHero(m, thickness, wo, hit.n,
-                                     sampler.bounce(vertex, kDimBsdfLobe), hero, bs)
+                                     sampler.bounce(vertex, kDimBsdfLobe), *spectralState, bs)
                 : sampleBsdf(m, wo, hit.n, sampler.bounce(vertex, kDimBsdfLobe),
                              sampler.bounce(vertex, kDimBsdfU), sampler.bounce(vertex, kDimBsdfV),
                              bs, thickness);
@@ -207,7 +241,6 @@ PathResult PathTracer::trace(const Vec3d& origin, const Vec3d& direction,
             }
         }
     }
-    return result;
 }
 
 }  // namespace rime::render

@@ -28,11 +28,27 @@ struct PathResult {
     uint32_t rays = 0;    // closest-hit plus shadow rays traced
 };
 
+// Working storage of trace(), owned by the caller and reused across paths: constructing these
+// per path zeroed ~200 bytes each time (a `rep stos` that showed in the profile). What they
+// hold between calls means nothing; one per thread.
+struct PathScratch {
+    SurfaceHit hit;
+    LightSample light;
+};
+
 class PathTracer {
 public:
     PathTracer(const RenderScene& scene, const PathSettings& settings);
+    // Overwrites every field of `result`.
+    void trace(const Vec3d& origin, const Vec3d& direction, const PixelSampler& sampler,
+               PathScratch& scratch, PathResult& result) const;
     PathResult trace(const Vec3d& origin, const Vec3d& direction,
-                     const PixelSampler& sampler) const;
+                     const PixelSampler& sampler) const {
+        PathScratch scratch;
+        PathResult result;
+        trace(origin, direction, sampler, scratch, result);
+        return result;
+    }
 
 private:
     // What a shadow ray from o along unit d keeps up to distance tFar (infinite: to the sky):
@@ -47,6 +63,7 @@ private:
     PathSettings mSettings;
     SpectralToRgb mSpectral;       // hero-wavelength weights (CIE 1931, D65 stand-in)
     bool mSpectralFilms = false;   // some soap film uses FilmMode::Spectral
+    HeroFilmState mInactiveHero;   // what paths read when no film is spectral
 };
 
 }  // namespace rime::render

@@ -63,6 +63,8 @@ RenderImage renderImage(const RenderScene& scene, const RenderSettings& settings
             const int x1 = std::min(settings.width, x0 + settings.tileSize);
             const int y1 = std::min(settings.height, y0 + settings.tileSize);
             uint64_t tileRays = 0;
+            PathScratch scratch;  // reused by every path of the tile
+            PathResult pr;
             for (int y = y0; y < y1; ++y) {
                 for (int x = x0; x < x1; ++x) {
                     const std::size_t pi = static_cast<std::size_t>(y) * settings.width + x;
@@ -77,7 +79,7 @@ RenderImage renderImage(const RenderScene& scene, const RenderSettings& settings
                         const double lv = thinLens ? sampler.get(kDimLensV) : 0.5;
                         camera.generateRay(x + sampler.get(kDimPixelX),
                                            y + sampler.get(kDimPixelY), lu, lv, o, d);
-                        const PathResult pr = tracer.trace(o, d, sampler);
+                        tracer.trace(o, d, sampler, scratch, pr);
                         tileRays += pr.rays;
                         const Spectrum& l = pr.radiance;
                         image.beauty.addSample(x, y, {l.r, l.g, l.b});
@@ -91,7 +93,7 @@ RenderImage renderImage(const RenderScene& scene, const RenderSettings& settings
                     {
                         Vec3d o, d;
                         camera.generateRay(x + 0.5, y + 0.5, 0.5, 0.5, o, d);
-                        SurfaceHit first;
+                        SurfaceHit& first = scratch.hit;  // intersect() sets every field
                         ++tileRays;
                         if (scene.intersect(o, d, 0, first)) {
                             image.objectId[pi] = static_cast<float>(first.objectId);
