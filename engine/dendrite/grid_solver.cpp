@@ -53,6 +53,31 @@ double initialOrientation(const GridSetup& s, double x, double y, size_t cell) {
     }
 }
 
+// Counter keys of the liquid's orientation disorder: substeps never reach them, so the
+// disorder is independent of the per-substep phase noise.
+constexpr uint64_t kOriNoiseCellKey = ~uint64_t{0};
+constexpr uint64_t kOriNoiseNodeKey = ~uint64_t{0} - 1;
+
+// u − ½ for the liquid's orientation disorder at (x, y), cell `cell`: per cell, or bilinear
+// value noise on a lattice of spacing `scale` anchored at the domain's corner.
+double orientationDisorder(const GridSetup& s, double x, double y, size_t cell) {
+    const double scale = s.orientation.noiseScale;
+    if (!(scale > 0))
+        return core::CounterRng(s.seed, cell, kOriNoiseCellKey).nextDouble() - 0.5;
+    const double u = (x + 0.5 * s.nx * s.dx) / scale, v = (y + 0.5 * s.ny * s.dx) / scale;
+    const double fu = std::floor(u), fv = std::floor(v);
+    const int64_t iu = static_cast<int64_t>(fu), iv = static_cast<int64_t>(fv);
+    const int64_t nodesX = static_cast<int64_t>(std::ceil(s.nx * s.dx / scale)) + 2;
+    auto node = [&](int64_t a, int64_t b) {
+        return core::CounterRng(s.seed, static_cast<uint64_t>(a + nodesX * b), kOriNoiseNodeKey)
+                   .nextDouble() -
+               0.5;
+    };
+    const double tu = u - fu, tv = v - fv;
+    return (1 - tv) * ((1 - tu) * node(iu, iv) + tu * node(iu + 1, iv)) +
+           tv * ((1 - tu) * node(iu, iv + 1) + tu * node(iu + 1, iv + 1));
+}
+
 bool isCold(const Thermal& t, Side side) {
     switch (side) {
         case Side::XMin: return t.xMin == Boundary::Cold;
@@ -70,7 +95,7 @@ GridSolver::GridSolver(core::Device device, GridSetup setup)
     const Physics& p = mSetup.physics;
     // Model no more than the scene needs: θ_ori stays as prescribed without a mobility or
     // anything that could move it.
-    mEvolveOri = p.mOri > 0 && (p.J != 0 || p.delta != 0);
+    mEvolveOri = p.mOri > 0 && (p.J != 0 || (p.torque && p.delta != 0));
     mLimits = stabilityLimits(p, mSetup.thermal, mSetup.dx, mEvolveOri);
     mDt = mSetup.timeStep > 0 ? mSetup.timeStep : mSetup.safety * mLimits.limit();
     if (mSetup.timeStep > mLimits.limit())
@@ -100,6 +125,10 @@ GridSolver::GridSolver(core::Device device, GridSetup setup)
             }
             zeta[c] = solid ? 1.0 : 0.0;
             ori[c] = initialOrientation(mSetup, x, y, c);
+            // The liquid has no lattice yet: a disordered orientation that the growing solid
+            // orders (KWC 2000, Warren et al. 2003); the seeds are single crystals.
+            if (!solid && mSetup.orientation.noise != 0)
+                ori[c] += mSetup.orientation.noise * orientationDisorder(mSetup, x, y, c);
         }
     }
     const int64_t cells = static_cast<int64_t>(n);
@@ -113,7 +142,7 @@ GridSolver::GridSolver(core::Device device, GridSetup setup)
     mQ = core::Buffer<double>(device, cells);
     if (mEvolveOri) {
         mOriNext = core::Buffer<double>(device, cells);
-        mTorque = core::Buffer<double>(device, cells);
+        if (p.torque) mTorque = core::Buffer<double>(device, cells);
     }
     if (p.J != 0) mOriNorm = core::Buffer<double>(device, cells);
     // The largest |T| the model can reach: the initial, boundary and ambient temperatures
@@ -131,8 +160,8 @@ struct SubstepFields {
     const double* zeta;
     const double* T;
     const double* ori;
-    double *e2, *P, *Q, *torque, *oriNorm;  // scratch; torque/oriNorm null when unused
-    double *zetaNext, *TNext, *oriNext;     // oriNext null when θ_ori is not evolved
+    double *e2, *P, *Q, *oriNorm;  // scratch; oriNorm null when J = 0
+    double *zetaNext, *TNext;
 };
 
 void gridSubstep(core::Device device, StencilGrid g, Physics p, Thermal th, uint64_t seed,
@@ -144,7 +173,6 @@ void gridSubstep(core::Device device, StencilGrid g, Physics p, Thermal th, uint
     double* e2 = f.e2;
     double* P = f.P;
     double* Q = f.Q;
-    double* torque = f.torque;
     double* oriNorm = f.oriNorm;
     core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t c) {
         const int i = static_cast<int>(c % g.nx), j = static_cast<int>(c / g.nx);
@@ -154,7 +182,6 @@ void gridSubstep(core::Device device, StencilGrid g, Physics p, Thermal th, uint
         e2[c] = an.eps * an.eps;
         P[c] = an.eps * an.epsDeriv * gz.y;
         Q[c] = an.eps * an.epsDeriv * gz.x;
-        if (torque) torque[c] = orientationTorque(an, gz.x, gz.y);
         if (oriNorm) {
             const CellGradient go = wrappedGradient(ori, g, i, j, p.j);
             oriNorm[c] = sqrt(go.x * go.x + go.y * go.y);
@@ -163,7 +190,6 @@ void gridSubstep(core::Device device, StencilGrid g, Physics p, Thermal th, uint
 
     double* zetaNext = f.zetaNext;
     double* TNext = f.TNext;
-    double* oriNext = f.oriNext;
     core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t c) {
         const int i = static_cast<int>(c % g.nx), j = static_cast<int>(c / g.nx);
         const double zc = zeta[c];
@@ -176,10 +202,32 @@ void gridSubstep(core::Device device, StencilGrid g, Physics p, Thermal th, uint
         zetaNext[c] = zn;
         const double lapT = thermalLaplacian(T, th, g, i, j);
         TNext[c] = T[c] + dt * (p.a * lapT + newtonCooling(th, T[c])) + p.K * (zn - zc);
-        if (oriNext) {
-            const double tv = p.J != 0 ? p.J * tvDivergence(ori, zeta, oriNorm, g, i, j, p) : 0.0;
-            oriNext[c] = ori[c] + dt * p.mOri * (tv + torque[c]);
+    });
+}
+
+// One explicit θ_ori step with ζ held: ∂θ_ori/∂t = M_ori [J∇·(p(ζ)∇θ_ori/|∇θ_ori|_β)
+// (+ εε_θ|∇ζ|² when p.torque)]. p(ζ) = 0 in the liquid, so the liquid keeps its disorder
+// until the solid reaches it.
+void orientationSubstep(core::Device device, StencilGrid g, Physics p, double dt,
+                        const double* zeta, const double* ori, double* oriNorm, double* torque,
+                        double* oriNext) {
+    const int64_t n = static_cast<int64_t>(g.nx) * g.ny;
+    core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t c) {
+        const int i = static_cast<int>(c % g.nx), j = static_cast<int>(c / g.nx);
+        if (oriNorm) {
+            const CellGradient go = wrappedGradient(ori, g, i, j, p.j);
+            oriNorm[c] = sqrt(go.x * go.x + go.y * go.y);
         }
+        if (torque) {
+            const CellGradient gz = centralGradient(zeta, g, i, j);
+            const double tj = p.j * ori[c];
+            torque[c] = orientationTorque(anisotropy(p, gz.x, gz.y, cos(tj), sin(tj)), gz.x, gz.y);
+        }
+    });
+    core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t c) {
+        const int i = static_cast<int>(c % g.nx), j = static_cast<int>(c / g.nx);
+        const double tv = oriNorm ? p.J * tvDivergence(ori, zeta, oriNorm, g, i, j, p) : 0.0;
+        oriNext[c] = ori[c] + dt * p.mOri * (tv + (torque ? torque[c] : 0.0));
     });
 }
 
@@ -200,7 +248,6 @@ int64_t countOutOfBounds(core::Device device, int64_t n, const double* zeta, con
 }  // namespace detail
 
 void GridSolver::substep(double dt) {
-    const bool evolveOri = mEvolveOri;
     const bool needOriNorm = mSetup.physics.J != 0;
     detail::SubstepFields f{mZeta.data(),
                             mT.data(),
@@ -208,16 +255,31 @@ void GridSolver::substep(double dt) {
                             mE2.data(),
                             mP.data(),
                             mQ.data(),
-                            evolveOri ? mTorque.data() : nullptr,
                             needOriNorm ? mOriNorm.data() : nullptr,
                             mZetaNext.data(),
-                            mTNext.data(),
-                            evolveOri ? mOriNext.data() : nullptr};
+                            mTNext.data()};
     detail::gridSubstep(mDevice, StencilGrid{mSetup.nx, mSetup.ny, mSetup.dx}, mSetup.physics,
                         mSetup.thermal, mSetup.seed, mStep, dt, f);
     std::swap(mZeta, mZetaNext);
     std::swap(mT, mTNext);
-    if (evolveOri) std::swap(mOri, mOriNext);
+    if (mEvolveOri) orientationStep(dt);
+}
+
+// θ_ori is sub-cycled: a large M_ori·J would otherwise cut every field's substep to the
+// orientation limit, while one orientation sub-step costs two cheap passes.
+void GridSolver::orientationStep(double dt) {
+    const double limit = mSetup.safety * mLimits.orientation;
+    const double count = std::ceil(dt / limit * (1.0 - 1e-12));
+    mOriSubcycles = std::max(1, static_cast<int>(std::min(count, 1e6)));
+    const double h = dt / mOriSubcycles;
+    const Physics& p = mSetup.physics;
+    for (int k = 0; k < mOriSubcycles; ++k) {
+        detail::orientationSubstep(mDevice, StencilGrid{mSetup.nx, mSetup.ny, mSetup.dx}, p, h,
+                                   mZeta.data(), mOri.data(),
+                                   p.J != 0 ? mOriNorm.data() : nullptr,
+                                   p.torque ? mTorque.data() : nullptr, mOriNext.data());
+        std::swap(mOri, mOriNext);
+    }
 }
 
 bool GridSolver::withinBounds() const {

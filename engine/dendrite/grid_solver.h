@@ -36,6 +36,11 @@ struct OrientationSpec {
     double k = 0;               // spiral rate: radians per e-fold of r, or per metre
     double cx = 0, cy = 0;      // spiral centre, metres
     std::vector<double> field;  // Field: nx*ny radians, x fastest
+    // Disorder of the liquid: cells that start liquid get θ_ori + noise·(u − ½), u uniform
+    // from CounterRng keyed by (seed, cell), or, with noiseScale > 0, bilinear value noise of
+    // lattice spacing noiseScale (metres) keyed by (seed, lattice node). The seeds stay ordered.
+    double noise = 0;
+    double noiseScale = 0;
 };
 
 struct GridSetup {
@@ -75,6 +80,8 @@ public:
     const StabilityLimits& limits() const { return mLimits; }
     double stepInForce() const { return mDt; }   // after any guard reductions
     int guardReductions() const { return mReductions; }
+    // θ_ori sub-steps per substep (explicit, each within the orientation stability limit).
+    int orientationSubcycles() const { return mOriSubcycles; }
     bool evolvesOrientation() const { return mEvolveOri; }
     const GridSetup& setup() const { return mSetup; }
     core::Device device() const { return mDevice; }
@@ -87,6 +94,7 @@ public:
 
 private:
     void substep(double dt);
+    void orientationStep(double dt);
     void saveCheckpoint();
     void restoreCheckpoint();
 
@@ -98,6 +106,7 @@ private:
     double mTime = 0;
     uint64_t mStep = 0;
     int mReductions = 0;
+    int mOriSubcycles = 0;
     double mTBound = 0;
 
     core::Buffer<double> mZeta, mT, mOri, mZetaNext, mTNext, mOriNext;

@@ -24,6 +24,10 @@ struct Physics {
     double J = 0.0;          // J, orientation energy weight (KWC grain-boundary term)
     double beta = 1.0;       // regularisation of |∇θ_ori| in the TV flow (1/length)
     double noise = 0.0;      // Kobayashi's noise amplitude: + noise·ζ(1−ζ)χ, χ ~ U[−½, ½]
+    // The plain gradient flow of (10) in θ_ori adds the anisotropy torque εε_θ|∇ζ|², which
+    // turns the lattice away from every front; orientation-field models (KWC 2000, Warren et
+    // al. 2003) have none. Off by default; kept only to reproduce that behaviour.
+    bool torque = false;
 };
 
 enum class Boundary : uint8_t { Insulated, Cold };

@@ -8,7 +8,8 @@
 
 namespace rime::dendrite {
 
-double StabilityLimits::limit() const { return std::min({phase, thermal, orientation}); }
+// θ_ori is sub-cycled inside each substep (GridSolver), so its limit does not cut the substep.
+double StabilityLimits::limit() const { return std::min(phase, thermal); }
 
 StabilityLimits stabilityLimits(const Physics& p, const Thermal& t, double dx,
                                 bool evolveOrientation) {
@@ -29,11 +30,12 @@ StabilityLimits stabilityLimits(const Physics& p, const Thermal& t, double dx,
     s.thermal = 2.0 / (8.0 * p.a / h2 + t.coolingRate);
     s.orientation = inf;
     if (evolveOrientation) {
-        // TV flow J∇·(p∇θ/|∇θ|_β): diffusion coefficient ≤ J/β. Torque εε_θ|∇ζ|²: its θ-
-        // derivative is ≤ ε̄²(1+δ)δj²|∇ζ|², and central differences of ζ ∈ [0, 1] give
-        // |∇ζ|² ≤ 1/(2h²).
+        // TV flow J∇·(p∇θ/|∇θ|_β): diffusion coefficient ≤ J/β (p ≤ 1). The optional torque
+        // εε_θ|∇ζ|²: its θ-derivative is ≤ ε̄²(1+δ)δj²|∇ζ|², and central differences of
+        // ζ ∈ [0, 1] give |∇ζ|² ≤ 1/(2h²).
         const double dOri = p.mOri * std::abs(p.J) / p.beta;
-        const double rOri = p.mOri * p.epsBar * p.epsBar * (1 + ad) * ad * p.j * p.j / (2 * h2);
+        const double rOri =
+            p.torque ? p.mOri * p.epsBar * p.epsBar * (1 + ad) * ad * p.j * p.j / (2 * h2) : 0.0;
         const double denom = 8.0 * dOri / h2 + rOri;
         s.orientation = denom > 0 ? 2.0 / denom : inf;
     }

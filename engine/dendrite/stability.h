@@ -11,8 +11,8 @@ namespace rime::dendrite {
 struct StabilityLimits {
     double phase = 0;        // ζ: anisotropic gradient energy plus the reaction
     double thermal = 0;      // T: diffusion plus Newton cooling
-    double orientation = 0;  // θ_ori (infinite when it is not evolved)
-    double limit() const;    // the smallest
+    double orientation = 0;  // θ_ori (infinite when it is not evolved); sub-cycled
+    double limit() const;    // the substep's: the smaller of phase and thermal
 };
 
 // `evolveOrientation` false leaves the orientation limit infinite.

@@ -450,6 +450,20 @@ void declareDendrite(TableSchema& root) {
         .max(1e6);
     o.addVec3("center", {0, 0, 0}, "Spiral centre (z ignored).").units("m");
     o.addPath("file", "", "VDB file for kind = \"file\".");
+    o.addFloat("noise", 0, "Disorder of the liquid: cells that start liquid get θ_ori + "
+                           "noise·(u − ½), u uniform per cell (or per noise_scale lattice node); "
+                           "the growing solid orders it at a rate set by M_ori·J.")
+        .units("rad")
+        .min(0)
+        .max(100);
+    o.addFloat("noise_scale", 0, "Correlation length of that disorder (bilinear value noise); "
+                                 "0: independent per cell.")
+        .units("m")
+        .min(0)
+        .max(kMaxLength);
+    o.addBool("torque", false, "Add the anisotropy torque εε_θ|∇ζ|² of the plain gradient flow "
+                               "of (10) to the θ_ori equation (it turns the lattice away from "
+                               "every front; off in orientation-field models).");
 
     TableSchema& seeds = s.addTableArray("seeds", "Nucleation seeds: solid discs at t = 0.");
     seeds.addVec3("center", {0, 0, 0}, "Centre (z ignored).").units("m");

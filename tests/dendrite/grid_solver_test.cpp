@@ -115,6 +115,12 @@ TEST_P(GridSolverTest, OrientationIsOnlyEvolvedWhenItCanMove) {
     EXPECT_FALSE(GridSolver(GetParam(), s).evolvesOrientation());
     EXPECT_TRUE(std::isinf(GridSolver(GetParam(), s).limits().orientation));
     s.physics.mOri = 100.0;
+    // Without the torque only a grain-boundary weight J can move θ_ori.
+    EXPECT_FALSE(GridSolver(GetParam(), s).evolvesOrientation());
+    s.physics.torque = true;
+    EXPECT_TRUE(GridSolver(GetParam(), s).evolvesOrientation());
+    s.physics.torque = false;
+    s.physics.J = 1e-4;
     EXPECT_TRUE(GridSolver(GetParam(), s).evolvesOrientation());
 }
 

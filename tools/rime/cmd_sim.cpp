@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "core/atomic_file.h"
 #include "core/device.h"
 #include "core/error.h"
 #include "core/frames.h"
@@ -20,6 +21,7 @@
 #include "core/progress.h"
 #include "dendrite/grid_solver.h"
 #include "dendrite/grid_stencil.h"
+#include "dendrite/ice_mesh.h"
 #include "exit_codes.h"
 #include "io/vdb.h"
 #include "options.h"
@@ -84,6 +86,9 @@ GridSetup setupFromScene(const scene::Scene& sc) {
     const core::Vec3d c = sc.getVec3("dendrite.orientation.center");
     o.cx = c.x;
     o.cy = c.y;
+    o.noise = sc.getFloat("dendrite.orientation.noise");
+    o.noiseScale = sc.getFloat("dendrite.orientation.noise_scale");
+    p.torque = sc.getBool("dendrite.orientation.torque");
     if (o.kind == dendrite::OrientationKind::Field) {
         const std::string& path = sc.getString("dendrite.orientation.file");
         if (path.empty())
@@ -135,11 +140,19 @@ Runner addSimCommand(CLI::App& root) {
         CommonOptions common;
         std::string scene;
         std::string output;
+        bool mesh = false;
+        double meshThickness = 0.005;
     };
     auto s = std::make_shared<State>();
     cmd->add_option("scene", s->scene, "Scene file (.toml)")->required();
     cmd->add_option("-o,--output", s->output, "Output directory (dendrite.####.vdb)")
         ->required();
+    cmd->add_flag("--mesh", s->mesh,
+                  "Also write the ice (zeta > 1/2) of each frame as a closed slab mesh, "
+                  "DIR/ice.####.ply (for rime render's [[render.meshes]])");
+    cmd->add_option("--mesh-thickness", s->meshThickness,
+                    "Slab thickness as a fraction of the domain's larger side")
+        ->check(CLI::Range(1e-6, 1.0));
     addCommonOptions(*cmd, s->common);
 
     return [s]() -> int {
@@ -166,6 +179,8 @@ Runner addSimCommand(CLI::App& root) {
         const double frameRate = sc.getFloat("scene.frame_rate");
         const GridSetup setup = setupFromScene(sc);
         const core::FramePattern pattern(s->output + "/dendrite.####.vdb");
+        const core::FramePattern meshPattern(s->output + "/ice.####.ply");
+        const double slab = s->meshThickness * std::max(setup.nx, setup.ny) * setup.dx;
 
         dendrite::GridSolver solver(device, setup);
         const dendrite::StabilityLimits& lim = solver.limits();
@@ -203,6 +218,16 @@ Runner addSimCommand(CLI::App& root) {
             file.floatGrids.push_back(gridOf("orientation", f.orientation, setup));
             interrupter.poll();
             io::writeVdbFile(pattern.path(frame), file);
+            if (s->mesh) {
+                // The slab sits on the film plane z = 0, ice on top.
+                const dendrite::IceMesh mesh = dendrite::iceMesh(
+                    f.zeta, setup.nx, setup.ny, setup.dx, dendrite::cellCoord(0, setup.nx, setup.dx),
+                    dendrite::cellCoord(0, setup.ny, setup.dx), 0.0, slab);
+                core::writeFileAtomically(
+                    meshPattern.path(frame),
+                    dendrite::plyBytes(mesh, "rime sim " + s->scene + " frame " +
+                                                 std::to_string(frame) + " ice zeta > 1/2"));
+            }
             core::logVerbose("frame ", frame, " (t = ", time, " s, ", solver.substeps(),
                              " substeps) written");
             progress.update();

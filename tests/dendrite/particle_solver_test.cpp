@@ -1,0 +1,304 @@
+// The particle solver on a flat patch: against the grid at the same resolution (solid fraction,
+// tip speed, arm count), invariance to the particles' own frames, conservation, the stability
+// guard, determinism across CPU thread counts, and CPU/CUDA agreement.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "dendrite/analysis.h"
+#include "dendrite/grid_solver.h"
+#include "dendrite/grid_stencil.h"
+#include "dendrite/particle_solver.h"
+#include "kobayashi.h"
+#include "support/devices.h"
+
+namespace {
+
+using namespace rime::dendrite;
+using rime::core::Device;
+
+class ThreadCountScope {
+public:
+    explicit ThreadCountScope(int threads) : mSaved(rime::core::threadCount()) {
+        rime::core::setThreadCount(threads);
+    }
+    ~ThreadCountScope() { rime::core::setThreadCount(mSaved); }
+
+private:
+    int mSaved;
+};
+
+// The grid's Kobayashi set-up on particles: spacing = dx, the same patch and seed.
+ParticleSetup particleSetup(const GridSetup& g) {
+    ParticleSetup s;
+    s.nx = g.nx;
+    s.ny = g.ny;
+    s.spacing = g.dx;
+    s.physics = g.physics;
+    s.thermal = g.thermal;
+    s.seeds = g.seeds;
+    s.orientation = g.orientation;
+    s.seed = g.seed;
+    return s;
+}
+
+PhaseImage gridImage(const GridSolver& s) {
+    GridFields f = s.fields();
+    PhaseImage img;
+    img.nx = f.nx;
+    img.ny = f.ny;
+    img.dx = f.dx;
+    img.x0 = cellCoord(0, f.nx, f.dx);
+    img.y0 = cellCoord(0, f.ny, f.dx);
+    img.zeta = std::move(f.zeta);
+    return img;
+}
+
+double particleSolidShare(const ParticleSolver& s) {
+    const ParticleFields f = s.fields();
+    size_t solid = 0;
+    for (double z : f.zeta) solid += z > 0.5;
+    return static_cast<double>(solid) / static_cast<double>(f.zeta.size());
+}
+
+double seconds(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+class ParticleSolverTest : public ::testing::TestWithParam<Device> {};
+
+// Kobayashi's j = 6 crystal on a 100 × 100 patch (particle spacing = dx = 0.03), sampled at
+// several times. The particle ζ is resampled to the grid's cells by Shepard interpolation and
+// measured by the same analysis code as the grid.
+constexpr int kCells = 100;
+constexpr double kTimes[] = {0.03, 0.05, 0.07, 0.09};
+
+TEST_P(ParticleSolverTest, MatchesTheGridOnAFlatPatch) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    const GridSetup g = reference::kobayashiSetup(6, kCells);
+    GridSolver grid(GetParam(), g);
+    ParticleSolver parts(GetParam(), particleSetup(g));
+    std::printf("  %lld particles, %lld pairs; limits: grid %.3g s, particles %.3g s "
+                "(Λ %.4g /m², Γ %.4g /m)\n",
+                static_cast<long long>(parts.size()), static_cast<long long>(parts.pairCount()),
+                grid.limits().limit(), parts.limits().limit(), parts.operatorBounds().lapRow,
+                parts.operatorBounds().gradRow);
+    const double maxR = 0.5 * kCells * g.dx;
+    std::vector<double> times, tipGrid, tipParts;
+    double gridSecs = 0, partSecs = 0;
+    FrontSpectrum lastGrid, lastParts;
+    for (double t : kTimes) {
+        auto t0 = std::chrono::steady_clock::now();
+        grid.advanceTo(t);
+        gridSecs += seconds(t0);
+        t0 = std::chrono::steady_clock::now();
+        parts.advanceTo(t);
+        partSecs += seconds(t0);
+        const PhaseImage gi = gridImage(grid);
+        const PhaseImage pi = parts.resample(g.nx, g.ny, g.dx);
+        const double fg = solidFraction(gi), fp = solidFraction(pi);
+        lastGrid = frontSpectrum(gi, 0.0, 0.0, maxR);
+        lastParts = frontSpectrum(pi, 0.0, 0.0, maxR);
+        std::printf("  t=%.2f solid grid %.4f particles %.4f (raw %.4f, %+.1f%%); tip %.3f / "
+                    "%.3f m; arms %d / %d\n",
+                    t, fg, fp, particleSolidShare(parts), 100.0 * (fp - fg) / fg,
+                    lastGrid.tipRadius, lastParts.tipRadius, lastGrid.armCount,
+                    lastParts.armCount);
+        EXPECT_NEAR(fp, fg, 0.10 * fg) << "t = " << t;
+        times.push_back(t);
+        tipGrid.push_back(lastGrid.tipRadius);
+        tipParts.push_back(lastParts.tipRadius);
+    }
+    // Tip speed over the sampled window (past the seed's initial transient).
+    const size_t last = times.size() - 1;
+    const double vg = (tipGrid[last] - tipGrid[1]) / (times[last] - times[1]);
+    const double vp = (tipParts[last] - tipParts[1]) / (times[last] - times[1]);
+    std::printf("  tip speed grid %.3f m/s, particles %.3f m/s (%+.1f%%); %llu / %llu substeps "
+                "in %.2f / %.2f s\n", vg, vp, 100.0 * (vp - vg) / vg,
+                static_cast<unsigned long long>(grid.substeps()),
+                static_cast<unsigned long long>(parts.substeps()), gridSecs, partSecs);
+    EXPECT_NEAR(vp, vg, 0.15 * vg);
+    EXPECT_EQ(lastGrid.armCount, 6);
+    EXPECT_EQ(lastParts.armCount, lastGrid.armCount);
+}
+
+// θ_ori is stored in each particle's own frame: turning every frame by a random angle (and
+// the stored angles with it) must not change the physics beyond rounding of the frames.
+TEST_P(ParticleSolverTest, RandomLocalFramesGiveTheSameCrystal) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    GridSetup g = reference::kobayashiSetup(5, 48);
+    g.physics.noise = 0.0;
+    g.physics.mOri = 50.0;  // the orientation flow compares angles across frames
+    g.physics.J = 1e-4;
+    g.orientation.angle = 0.3;
+    g.orientation.noise = 0.5;
+    ParticleSetup a = particleSetup(g), b = a;
+    b.randomFrames = true;
+    ParticleSolver pa(GetParam(), a), pb(GetParam(), b);
+    pa.advanceTo(0.02);
+    pb.advanceTo(0.02);
+    ASSERT_EQ(pa.substeps(), pb.substeps());
+    const ParticleFields fa = pa.fields(), fb = pb.fields();
+    double dz = 0, dO = 0, turned = 0;
+    for (size_t k = 0; k < fa.zeta.size(); ++k) {
+        dz = std::max(dz, std::abs(fa.zeta[k] - fb.zeta[k]));
+        const double oa = fa.orientation[k] + fa.frameAngle[k];
+        const double ob = fb.orientation[k] + fb.frameAngle[k];
+        dO = std::max(dO, std::abs(wrapOrientation(oa - ob, 5)));
+        turned = std::max(turned, std::abs(fb.frameAngle[k]));
+    }
+    std::printf("  max frame turn %.3f rad; max |diff| zeta %.3g, plane-frame orientation %.3g\n",
+                turned, dz, dO);
+    ASSERT_GT(turned, 1.0) << "the frames must actually differ";
+    EXPECT_GT(particleSolidShare(pa), 0.02);
+    // Measured ~1e-9 (the float frames' rounding); a frame left unrotated would be O(1).
+    EXPECT_LT(dz, 1e-7);
+    EXPECT_LT(dO, 1e-7);
+}
+
+// Insulated, noise-free: Σ a_A (T − Kζ)_A is conserved as far as the pair weights are
+// antisymmetric in a_A a_B (they are, up to float rounding of |∇W̄|/r).
+TEST_P(ParticleSolverTest, InsulatedNoiseFreeConservesEnthalpy) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    GridSetup g = reference::kobayashiSetup(6, 48);
+    g.physics.noise = 0.0;
+    ParticleSolver solver(GetParam(), particleSetup(g));
+    const double before = solver.enthalpySum();
+    const double share0 = particleSolidShare(solver);
+    solver.advanceTo(0.03);
+    ASSERT_GT(particleSolidShare(solver), 2.0 * share0) << "the crystal must grow";
+    const ParticleFields f = solver.fields();
+    double scale = 0;
+    for (size_t k = 0; k < f.zeta.size(); ++k) scale += (std::abs(f.T[k]) + g.physics.K * f.zeta[k]);
+    scale *= g.dx * g.dx;
+    const double drift = std::abs(solver.enthalpySum() - before);
+    std::printf("  %llu substeps, |drift| %.3g of scale %.3g\n",
+                static_cast<unsigned long long>(solver.substeps()), drift, scale);
+    // Measured ~2e-10 of the scale (float pair weights).
+    EXPECT_LT(drift, 1e-8 * scale);
+
+    // Newton cooling does change it (the check above can tell a leak).
+    GridSetup cooled = g;
+    cooled.thermal.coolingRate = 5.0;
+    cooled.thermal.ambientTemperature = -1.0;
+    ParticleSolver leaky(GetParam(), particleSetup(cooled));
+    const double start = leaky.enthalpySum();
+    leaky.advanceTo(0.01);
+    EXPECT_LT(leaky.enthalpySum(), start - 1e-3 * scale);
+}
+
+// The particle limit is a Gershgorin bound, not the exact spectral radius: on this patch
+// forward Euler stays bounded up to ~1.8× it and blows up from 2× (docs/dendrite-particles.md).
+// 3× must blow up; the guard halves once to 1.5×, which is stable.
+TEST_P(ParticleSolverTest, GuardRescuesAStepBeyondTheLimit) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    GridSetup g = reference::kobayashiSetup(6, 40);
+    ParticleSetup s = particleSetup(g);
+    const double limit = ParticleSolver(GetParam(), s).limits().limit();
+    s.timeStep = 3.0 * limit;
+
+    ParticleSetup unguarded = s;
+    unguarded.guard = false;
+    ParticleSolver bad(GetParam(), unguarded);
+    bad.advanceTo(0.02);
+    EXPECT_FALSE(bad.withinBounds()) << "3x the stability limit should blow up";
+
+    ParticleSolver guarded(GetParam(), s);
+    guarded.advanceTo(0.02);
+    EXPECT_TRUE(guarded.withinBounds());
+    EXPECT_GE(guarded.guardReductions(), 1);
+    EXPECT_LT(guarded.stepInForce(), s.timeStep);
+    std::printf("  guarded: %d reductions, step %.3g s = %.2f x the limit\n",
+                guarded.guardReductions(), guarded.stepInForce(), guarded.stepInForce() / limit);
+
+    // The restore is clean: the guarded run equals a fresh run at the step it ended up with.
+    ParticleSetup fresh = s;
+    fresh.timeStep = guarded.stepInForce();
+    ParticleSolver again(GetParam(), fresh);
+    again.advanceTo(0.02);
+    ASSERT_EQ(again.substeps(), guarded.substeps());
+    const ParticleFields a = guarded.fields(), b = again.fields();
+    EXPECT_EQ(std::memcmp(a.zeta.data(), b.zeta.data(), a.zeta.size() * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(a.T.data(), b.T.data(), a.T.size() * sizeof(double)), 0);
+
+    ParticleSolver automatic(GetParam(), particleSetup(g));
+    automatic.advanceTo(0.02);
+    EXPECT_EQ(automatic.guardReductions(), 0);
+    EXPECT_TRUE(automatic.withinBounds());
+    // 1.5× against 0.8× the bound: explicit Euler's first-order time error on a front whose
+    // reaction is resolved with dt·|λ| near 1 (measured 0.283 against 0.297).
+    EXPECT_NEAR(particleSolidShare(guarded), particleSolidShare(automatic), 0.02);
+}
+
+TEST_P(ParticleSolverTest, GuardGivesUpWithAMessage) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    ParticleSetup s = particleSetup(reference::kobayashiSetup(6, 16));
+    s.physics.Te = std::nan("");
+    ParticleSolver solver(GetParam(), s);
+    try {
+        solver.advanceTo(0.005);
+        FAIL() << "expected an error";
+    } catch (const rime::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("non-finite"), std::string::npos) << e.what();
+    }
+}
+
+TEST(ParticleSolverCpu, BitIdenticalForOneAndTwoThreads) {
+    GridSetup g = reference::kobayashiSetup(5, 48);
+    g.physics.mOri = 50.0;
+    g.physics.J = 1e-4;
+    ParticleSetup s = particleSetup(g);
+    s.randomFrames = true;
+    ParticleFields one, two;
+    {
+        ThreadCountScope scope(1);
+        ParticleSolver solver(Device::Cpu, s);
+        solver.advanceTo(0.015);
+        one = solver.fields();
+    }
+    {
+        ThreadCountScope scope(2);
+        ParticleSolver solver(Device::Cpu, s);
+        solver.advanceTo(0.015);
+        two = solver.fields();
+    }
+    ASSERT_EQ(one.zeta.size(), two.zeta.size());
+    EXPECT_EQ(std::memcmp(one.zeta.data(), two.zeta.data(), one.zeta.size() * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(one.T.data(), two.T.data(), one.T.size() * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(one.orientation.data(), two.orientation.data(),
+                          one.orientation.size() * sizeof(double)), 0);
+}
+
+// CPU and CUDA differ by FMA contraction and float kernel rounding only.
+TEST(ParticleSolverCuda, AgreesWithCpu) {
+    RIME_REQUIRE_DEVICE(Device::Cuda);
+    if (!rime::core::cudaCompiled()) GTEST_SKIP() << "built without CUDA";
+    GridSetup g = reference::kobayashiSetup(6, 48);
+    g.physics.mOri = 50.0;
+    g.physics.J = 1e-4;
+    ParticleSetup s = particleSetup(g);
+    s.randomFrames = true;
+    ParticleSolver cpu(Device::Cpu, s), gpu(Device::Cuda, s);
+    cpu.advanceTo(0.01);
+    gpu.advanceTo(0.01);
+    ASSERT_EQ(cpu.substeps(), gpu.substeps());
+    const ParticleFields a = cpu.fields(), b = gpu.fields();
+    double dz = 0, dT = 0, dO = 0;
+    for (size_t k = 0; k < a.zeta.size(); ++k) {
+        dz = std::max(dz, std::abs(a.zeta[k] - b.zeta[k]));
+        dT = std::max(dT, std::abs(a.T[k] - b.T[k]));
+        dO = std::max(dO, std::abs(a.orientation[k] - b.orientation[k]));
+    }
+    std::printf("  max |diff|: zeta %.3g, T %.3g, orientation %.3g\n", dz, dT, dO);
+    EXPECT_LT(dz, 1e-6);
+    EXPECT_LT(dT, 1e-6);
+    EXPECT_LT(dO, 1e-6);
+}
+
+RIME_INSTANTIATE_DEVICES(ParticleSolverTest);
+
+}  // namespace

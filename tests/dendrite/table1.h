@@ -1,0 +1,96 @@
+// Liu et al. 2025 Table 1's "Floating Bubble (Sphere)" set (j = 6, M_ζ = 40, K = 3.7,
+// a = 0.0012, M_ori = 10000) on the grid, at the scaling of docs/dendrite.md "Table 1 on the
+// grid": ε̄/dx = 1/3 and a/(M_ζ ε̄²) = 6, so that the sweep's low end (a = 0.0006 or
+// M_ζ = 80) sits at Kobayashi's 3; undercooling (T_e − T0)/K = 0.62 and γK = 16, his values
+// (so the base pattern is a Kobayashi dendrite, 83× slower). The liquid carries a disordered
+// θ_ori (±π/j, correlated over 5 cells) that the growing solid orders at a rate set by M_ori·J.
+// Same as scenes/dendrite/table1_base.toml except the grid (96² here, for test time).
+#pragma once
+
+#include <chrono>
+#include <cstdio>
+
+#include "dendrite/analysis.h"
+#include "dendrite/grid_solver.h"
+#include "dendrite/grid_stencil.h"
+
+namespace rime::dendrite::table1 {
+
+inline GridSetup setup(int cells = 96, uint64_t seed = 1) {
+    GridSetup s;
+    s.nx = s.ny = cells;
+    s.dx = 0.0067;
+    Physics& p = s.physics;
+    p.j = 6;
+    p.mZeta = 40;
+    p.K = 3.7;
+    p.a = 0.0012;
+    p.mOri = 10000;
+    p.epsBar = 0.00224;
+    p.delta = 0.04;
+    p.alpha = 0.9;
+    p.gamma = 4.32;
+    p.Te = 1;
+    p.noise = 0.01;
+    p.J = 3e-5;
+    p.beta = 100;
+    s.thermal.initialTemperature = -1.31;
+    s.orientation.noise = 2 * kPi / 6;
+    s.orientation.noiseScale = 5 * s.dx;
+    s.seeds = {Seed{0, 0, 3 * s.dx}};
+    s.seed = seed;
+    return s;
+}
+
+struct Metrics {
+    double time = 0;         // when the tip first reached the target radius
+    double growthRate = 0;   // target radius / time
+    double solid = 0, branchiness = 0, score = 0;  // at that time
+    int arms = 0;
+};
+
+inline PhaseImage image(const GridSolver& solver) {
+    GridFields f = solver.fields();
+    PhaseImage img;
+    img.nx = f.nx;
+    img.ny = f.ny;
+    img.dx = f.dx;
+    img.x0 = cellCoord(0, f.nx, f.dx);
+    img.y0 = cellCoord(0, f.ny, f.dx);
+    img.zeta = std::move(f.zeta);
+    return img;
+}
+
+// Grows until the tip reaches `radius` (checked every `check` s, up to `maxTime`): shapes are
+// compared at equal size, since branchiness and the spectrum change as a crystal grows.
+inline Metrics run(const GridSetup& s, double radius, const char* label = "",
+                   double check = 0.25, double maxTime = 40) {
+    const auto t0 = std::chrono::steady_clock::now();
+    GridSolver solver(core::Device::Cpu, s);
+    const double half = 0.5 * s.nx * s.dx;
+    Metrics m;
+    PhaseImage img;
+    FrontSpectrum fs;
+    do {
+        solver.advanceTo(solver.time() + check);
+        img = image(solver);
+        fs = frontSpectrum(img, 0, 0, half);
+    } while (fs.tipRadius < radius && solver.time() < maxTime);
+    m.time = solver.time();
+    m.growthRate = radius / m.time;
+    m.solid = solidFraction(img);
+    m.branchiness = branchiness(img);
+    m.score = symmetryScore(fs, s.physics.j);
+    m.arms = fs.armCount;
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("  %-8s seed %llu: tip %.3f m at t = %.2f s (%.4f m/s), solid %.3f, "
+                "branchiness %.2f, score %.3f, arms %d (%llu substeps x %d ori, %.1f s)\n",
+                label, static_cast<unsigned long long>(s.seed), fs.tipRadius, m.time,
+                m.growthRate, m.solid, m.branchiness, m.score, m.arms,
+                static_cast<unsigned long long>(solver.substeps()),
+                solver.orientationSubcycles(), secs);
+    return m;
+}
+
+}  // namespace rime::dendrite::table1
