@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/symmetric_eigen3.h"
 #include "render/colormap.h"
 
 namespace rime::render {
@@ -83,45 +84,13 @@ std::vector<GranularNode> readGranularFields(const std::string& directory) {
 }
 
 void symmetricEigen(const Matrix3& a, double values[3], Matrix3& vectors) {
-    double m[3][3];
+    double m[3][3], vals[3], vecs[3][3];
     for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) m[r][c] = 0.5 * (a.m[r][c] + a.m[c][r]);
-    Matrix3 v;  // identity
-    for (int sweep = 0; sweep < 50; ++sweep) {
-        const double off = m[0][1] * m[0][1] + m[0][2] * m[0][2] + m[1][2] * m[1][2];
-        const double diag = m[0][0] * m[0][0] + m[1][1] * m[1][1] + m[2][2] * m[2][2];
-        if (off <= 1e-30 * diag || off == 0) break;
-        for (int p = 0; p < 2; ++p) {
-            for (int q = p + 1; q < 3; ++q) {
-                if (m[p][q] == 0) continue;
-                // The rotation that zeroes m[p][q] (the stable small-angle form).
-                const double theta = (m[q][q] - m[p][p]) / (2 * m[p][q]);
-                const double t = (theta >= 0 ? 1 : -1) /
-                                 (std::abs(theta) + std::sqrt(theta * theta + 1));
-                const double c = 1 / std::sqrt(t * t + 1), s = t * c;
-                for (int k = 0; k < 3; ++k) {
-                    const double mkp = m[k][p], mkq = m[k][q];
-                    m[k][p] = c * mkp - s * mkq;
-                    m[k][q] = s * mkp + c * mkq;
-                }
-                for (int k = 0; k < 3; ++k) {
-                    const double mpk = m[p][k], mqk = m[q][k];
-                    m[p][k] = c * mpk - s * mqk;
-                    m[q][k] = s * mpk + c * mqk;
-                }
-                for (int k = 0; k < 3; ++k) {
-                    const double vkp = v.m[k][p], vkq = v.m[k][q];
-                    v.m[k][p] = c * vkp - s * vkq;
-                    v.m[k][q] = s * vkp + c * vkq;
-                }
-            }
-        }
-    }
-    int order[3] = {0, 1, 2};
-    std::sort(order, order + 3, [&](int x, int y) { return m[x][x] > m[y][y]; });
+    core::symmetricEigen3(m, vals, vecs);
     for (int k = 0; k < 3; ++k) {
-        values[k] = m[order[k]][order[k]];
-        for (int r = 0; r < 3; ++r) vectors.m[r][k] = v.m[r][order[k]];
+        values[k] = vals[k];
+        for (int r = 0; r < 3; ++r) vectors.m[r][k] = vecs[r][k];
     }
 }
 

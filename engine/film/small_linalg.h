@@ -1,5 +1,5 @@
 // Small dense linear algebra for per-particle fits, on either device:
-// a symmetric 3x3 eigen-solve (cyclic Jacobi; PCA normals), a Cholesky
+// the smallest eigenvector of a symmetric 3x3 (PCA normals), a Cholesky
 // solve of a small SPD system (least-squares height fits), and an
 // orthonormal basis around a unit vector. Everything runs a fixed sequence
 // of operations, so results are deterministic.
@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "core/symmetric_eigen3.h"
 #include "core/vec.h"
 #include "core/xpu.h"
 
@@ -16,41 +17,10 @@ namespace rime::film {
 // [a00 a01 a02; a01 a11 a12; a02 a12 a22].
 RIME_XPU_INLINE core::Vec3d smallestEigenvector(double a00, double a01, double a02, double a11,
                                                 double a12, double a22) {
-    double a[3][3] = {{a00, a01, a02}, {a01, a11, a12}, {a02, a12, a22}};
-    double v[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-    for (int sweep = 0; sweep < 12; ++sweep) {
-        const double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
-        const double diag = a[0][0] * a[0][0] + a[1][1] * a[1][1] + a[2][2] * a[2][2];
-        if (off <= 1e-30 * diag || off == 0.0) break;
-        for (int p = 0; p < 2; ++p) {
-            for (int q = p + 1; q < 3; ++q) {
-                if (a[p][q] == 0.0) continue;
-                // Rotation that zeroes a[p][q] (Golub & Van Loan, sym. Schur).
-                const double tau = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-                const double t = (tau >= 0.0 ? 1.0 : -1.0) / (fabs(tau) + sqrt(1.0 + tau * tau));
-                const double c = 1.0 / sqrt(1.0 + t * t), s = t * c;
-                for (int k = 0; k < 3; ++k) {  // A <- A J
-                    const double akp = a[k][p], akq = a[k][q];
-                    a[k][p] = c * akp - s * akq;
-                    a[k][q] = s * akp + c * akq;
-                }
-                for (int k = 0; k < 3; ++k) {  // A <- J^T A
-                    const double apk = a[p][k], aqk = a[q][k];
-                    a[p][k] = c * apk - s * aqk;
-                    a[q][k] = s * apk + c * aqk;
-                }
-                for (int k = 0; k < 3; ++k) {  // V <- V J
-                    const double vkp = v[k][p], vkq = v[k][q];
-                    v[k][p] = c * vkp - s * vkq;
-                    v[k][q] = s * vkp + c * vkq;
-                }
-            }
-        }
-    }
-    int m = 0;
-    if (a[1][1] < a[m][m]) m = 1;
-    if (a[2][2] < a[m][m]) m = 2;
-    return {v[0][m], v[1][m], v[2][m]};
+    const double a[3][3] = {{a00, a01, a02}, {a01, a11, a12}, {a02, a12, a22}};
+    double values[3], v[3][3];
+    core::symmetricEigen3(a, values, v);
+    return {v[0][2], v[1][2], v[2][2]};
 }
 
 // Solves A x = b for symmetric positive definite A (n <= 6, row-major n x n,

@@ -24,6 +24,7 @@
 #include "core/log.h"
 #include "exit_codes.h"
 #include "core/progress.h"
+#include "core/symmetric_eigen3.h"
 #include "granular/box_solver.h"
 #include "granular/branches.h"
 #include "io/vdb.h"
@@ -125,42 +126,19 @@ std::string profileCsv(const BoxSolution& s, bool alongX) {
 
 // ---- the director --------------------------------------------------------
 
-// Eigen-decomposition of a symmetric 3x3 matrix by cyclic Jacobi rotations: exact to round-off
-// in a handful of sweeps, and free of the cancellation of the closed-form cubic when two
-// eigenvalues are close (the uniaxial states this model produces).
-void symmetricEigen(std::array<std::array<double, 3>, 3> a, std::array<double, 3>& values,
+// Eigen-decomposition of a symmetric 3x3 matrix (core::symmetricEigen3: cyclic Jacobi, free of
+// the cancellation of the closed-form cubic when two eigenvalues are close, as in the uniaxial
+// states this model produces).
+void symmetricEigen(const std::array<std::array<double, 3>, 3>& a, std::array<double, 3>& values,
                     std::array<std::array<double, 3>, 3>& vectors) {
+    double m[3][3], vals[3], vecs[3][3];
     for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) vectors[r][c] = r == c ? 1.0 : 0.0;
-    for (int sweep = 0; sweep < 50; ++sweep) {
-        const double off = std::abs(a[0][1]) + std::abs(a[0][2]) + std::abs(a[1][2]);
-        if (off < 1e-300) break;
-        for (int p = 0; p < 2; ++p) {
-            for (int q = p + 1; q < 3; ++q) {
-                if (std::abs(a[p][q]) < 1e-300) continue;
-                const double theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-                const double t = (theta >= 0 ? 1.0 : -1.0) /
-                                 (std::abs(theta) + std::sqrt(theta * theta + 1.0));
-                const double c = 1.0 / std::sqrt(t * t + 1.0), sn = t * c;
-                for (int k = 0; k < 3; ++k) {  // a <- a J
-                    const double akp = a[k][p], akq = a[k][q];
-                    a[k][p] = c * akp - sn * akq;
-                    a[k][q] = sn * akp + c * akq;
-                }
-                for (int k = 0; k < 3; ++k) {  // a <- J^T a
-                    const double apk = a[p][k], aqk = a[q][k];
-                    a[p][k] = c * apk - sn * aqk;
-                    a[q][k] = sn * apk + c * aqk;
-                }
-                for (int k = 0; k < 3; ++k) {  // columns of V are the eigenvectors
-                    const double vkp = vectors[k][p], vkq = vectors[k][q];
-                    vectors[k][p] = c * vkp - sn * vkq;
-                    vectors[k][q] = sn * vkp + c * vkq;
-                }
-            }
-        }
+        for (int c = 0; c < 3; ++c) m[r][c] = a[r][c];
+    core::symmetricEigen3(m, vals, vecs);
+    for (int k = 0; k < 3; ++k) {
+        values[k] = vals[k];
+        for (int r = 0; r < 3; ++r) vectors[r][k] = vecs[r][k];
     }
-    for (int k = 0; k < 3; ++k) values[k] = a[k][k];
 }
 
 // The eigenvector of Q's largest eigenvalue. A director is headless (d and -d are the same
