@@ -61,7 +61,7 @@ private:
 
     const RenderScene& mScene;
     PathSettings mSettings;
-    SpectralToRgb mSpectral;       // hero-wavelength weights (CIE 1931, D65 stand-in)
+    SpectralToRgb mSpectral;       // hero-wavelength weights (tabulated CIE 1931 2°, D65)
     bool mSpectralFilms = false;   // some soap film uses FilmMode::Spectral
     HeroFilmState mInactiveHero;   // what paths read when no film is spectral
 };

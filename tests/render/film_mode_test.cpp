@@ -1,5 +1,5 @@
 // Soap-film colour modes: the RGB table and hero-wavelength spectral rendering must agree on
-// the mean colour of a film render (both estimate the same CIE 1931 / D65-stand-in colour), the
+// the mean colour of a film render (both estimate the same tabulated CIE 1931 / D65 colour), the
 // spectral mode must be the noisier, and the film must take its thickness per hit.
 #include <gtest/gtest.h>
 
