@@ -422,6 +422,17 @@ void declareDendrite(TableSchema& root) {
         .above(0)
         .max(1);
     s.addBool("guard", true, "Halve the substep when a field leaves its bounds (or stop).");
+    s.addEnum("solver", {"grid", "particles"}, "grid",
+              "Discretisation: \"grid\" (the reference, nx × ny cells of size dx) or "
+              "\"particles\" (the phase-map set M: nx × ny particles at spacing dx, jittered, "
+              "with the eq. (12) operators; docs/dendrite-particles.md). Particles write VDB "
+              "points.");
+    s.addFloat("particle_jitter", 0.1, "Particles: random offset per axis, in spacings.")
+        .min(0)
+        .max(0.45);
+    s.addFloat("particle_support", 3, "Particles: kernel support radius, in spacings.")
+        .min(2)
+        .max(6);
 
     TableSchema& t = s.addTable("temperature", "Initial temperature and boundary conditions.");
     t.addFloat("initial", 0, "Initial temperature everywhere.").min(-1e6).max(1e6);

@@ -60,8 +60,41 @@ std::vector<SeedAt> parseSeeds(const std::string& text) {
 
 // The phase grid of one cache file on the full simulation grid (voxels the file left out
 // as background are liquid).
+// A particle cache (dendrite.solver = "particles") resampled to the cells: the Shepard
+// interpolation Σ w ζ / Σ w with w = (1 − r/R)², R = 1.5 spacings, over the points in the 3 × 3
+// cells around each cell (particles sit within ±½ spacing of a cell centre), so the grid's
+// measurements apply unchanged.
+void resampleParticles(const std::string& path, dendrite::PhaseImage& img) {
+    const io::PointCache pts = io::readPointCache(path);
+    const std::vector<float>& phase = pts.get<float>("phase");
+    const int nx = img.nx, ny = img.ny;
+    auto cellOf = [&](double v, double origin, int n) {
+        return std::clamp(static_cast<int>(std::floor((v - origin) / img.dx + 0.5)), 0, n - 1);
+    };
+    std::vector<std::vector<int>> bins(static_cast<size_t>(nx) * ny);
+    for (size_t k = 0; k < pts.size(); ++k)
+        bins[static_cast<size_t>(cellOf(pts.P[k].y, img.y0, ny)) * nx +
+             cellOf(pts.P[k].x, img.x0, nx)]
+            .push_back(static_cast<int>(k));
+    const double radius = 1.5 * img.dx;
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+            const double x = img.x0 + i * img.dx, y = img.y0 + j * img.dx;
+            double sw = 0, sz = 0;
+            for (int b = std::max(0, j - 1); b <= std::min(ny - 1, j + 1); ++b)
+                for (int a = std::max(0, i - 1); a <= std::min(nx - 1, i + 1); ++a)
+                    for (int k : bins[static_cast<size_t>(b) * nx + a]) {
+                        const double r = std::hypot(pts.P[k].x - x, pts.P[k].y - y);
+                        if (r >= radius) continue;
+                        const double w = (1 - r / radius) * (1 - r / radius);
+                        sw += w;
+                        sz += w * phase[k];
+                    }
+            img.zeta[static_cast<size_t>(i) + static_cast<size_t>(nx) * j] = sw > 0 ? sz / sw : 0;
+        }
+}
+
 dendrite::PhaseImage readPhase(const std::string& path, const io::MetaMap& meta) {
-    const io::FloatGrid g = io::readFloatGrid(path, "phase");
     dendrite::PhaseImage img;
     img.nx = static_cast<int>(metaAs<int64_t>(meta, "dendrite_nx", path));
     img.ny = static_cast<int>(metaAs<int64_t>(meta, "dendrite_ny", path));
@@ -69,6 +102,13 @@ dendrite::PhaseImage readPhase(const std::string& path, const io::MetaMap& meta)
     img.x0 = (0.5 - 0.5 * img.nx) * img.dx;
     img.y0 = (0.5 - 0.5 * img.ny) * img.dx;
     img.zeta.assign(static_cast<size_t>(img.nx) * static_cast<size_t>(img.ny), 0.0);
+    const auto solver = meta.find("dendrite_solver");
+    if (solver != meta.end() && std::holds_alternative<std::string>(solver->second) &&
+        std::get<std::string>(solver->second) == "particles") {
+        resampleParticles(path, img);
+        return img;
+    }
+    const io::FloatGrid g = io::readFloatGrid(path, "phase");
     for (int j = 0; j < img.ny; ++j)
         for (int i = 0; i < img.nx; ++i)
             img.zeta[static_cast<size_t>(i) + static_cast<size_t>(img.nx) * j] = g.sample(i, j, 0);

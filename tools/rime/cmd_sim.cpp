@@ -22,6 +22,7 @@
 #include "dendrite/grid_solver.h"
 #include "dendrite/grid_stencil.h"
 #include "dendrite/ice_mesh.h"
+#include "dendrite/particle_solver.h"
 #include "exit_codes.h"
 #include "io/vdb.h"
 #include "options.h"
@@ -131,6 +132,91 @@ io::FloatGrid gridOf(const char* name, const std::vector<double>& values, const 
     return out;
 }
 
+// The particle solver (dendrite.solver = "particles"): the same scene keys, nx × ny particles at
+// spacing dx; each frame a VDB point cache DIR/dendrite.####.vdb with P, id, pscale (half the
+// spacing: the radius a particle stands for) and phase, temperature and orientation (radians,
+// in the plane's frame, so caches of any frame layout compare).
+int runParticles(const scene::Scene& sc, const std::string& scenePath, const std::string& output,
+                 core::Device device, const std::vector<int>& frames, double frameRate,
+                 const GridSetup& g) {
+    dendrite::ParticleSetup p;
+    p.nx = g.nx;
+    p.ny = g.ny;
+    p.spacing = g.dx;
+    p.jitter = sc.getFloat("dendrite.particle_jitter");
+    p.supportFactor = sc.getFloat("dendrite.particle_support");
+    p.physics = g.physics;
+    p.thermal = g.thermal;
+    p.seeds = g.seeds;
+    p.orientation = g.orientation;
+    p.seed = g.seed;
+    p.safety = g.safety;
+    p.timeStep = g.timeStep;
+    p.guard = g.guard;
+    if (g.coldSeedWidth > 0)
+        throw InputError(sceneValueError(sc, "dendrite.temperature.cold_seed_width",
+                                         "not supported by the particle solver yet"));
+    dendrite::ParticleSolver solver(device, p);
+    core::logInfo("sim: dendrite particles ", solver.size(), " (", g.nx, " x ", g.ny,
+                  " at spacing ", g.dx, " m), ", solver.pairCount(), " pairs, j = ", p.physics.j,
+                  ", ", frames.size(), " frames on ", core::describeDevice(device),
+                  "; substep ", solver.stepInForce(), " s");
+    const core::FramePattern pattern(output + "/dendrite.####.vdb");
+    core::Interrupter interrupter;
+    core::ProgressReporter progress("sim", static_cast<int64_t>(frames.size()), "frames");
+    const auto start = std::chrono::steady_clock::now();
+    for (int frame : frames) {
+        const double time = frame / frameRate;
+        solver.advanceTo(time, &interrupter);
+        const dendrite::ParticleFields f = solver.fields();
+        io::PointCache points;
+        points.P = f.position;
+        const size_t n = f.position.size();
+        std::vector<int64_t> id(n);
+        std::vector<float> pscale(n, static_cast<float>(0.5 * g.dx)), phase(n), temperature(n),
+            orientation(n);
+        for (size_t k = 0; k < n; ++k) {
+            id[k] = static_cast<int64_t>(k);
+            phase[k] = static_cast<float>(f.zeta[k]);
+            temperature[k] = static_cast<float>(f.T[k]);
+            orientation[k] = static_cast<float>(f.orientation[k] + f.frameAngle[k]);
+        }
+        points.set<int64_t>("id", std::move(id));
+        points.set<float>("pscale", std::move(pscale));
+        points.set<float>("phase", std::move(phase));
+        points.set<float>("temperature", std::move(temperature));
+        points.set<float>("orientation", std::move(orientation));
+        io::VdbFile file;
+        file.metadata["rime_revision"] = std::string(kGitRevision);
+        file.metadata["rime_scene"] = scenePath;
+        file.metadata["rime_scene_name"] = sc.getString("scene.name");
+        file.metadata["rime_frame"] = static_cast<int64_t>(frame);
+        file.metadata["rime_time"] = time;
+        file.metadata["rime_seed"] = sc.getInt("scene.seed");
+        file.metadata["rime_device"] = std::string(core::deviceName(device));
+        file.metadata["dendrite_solver"] = std::string("particles");
+        file.metadata["dendrite_j"] = static_cast<int64_t>(p.physics.j);
+        file.metadata["dendrite_nx"] = static_cast<int64_t>(g.nx);
+        file.metadata["dendrite_ny"] = static_cast<int64_t>(g.ny);
+        file.metadata["dendrite_dx"] = g.dx;
+        file.metadata["dendrite_seeds"] = seedsText(g);
+        file.metadata["dendrite_substeps"] = static_cast<int64_t>(solver.substeps());
+        file.points.push_back(std::move(points));
+        interrupter.poll();
+        io::writeVdbFile(pattern.path(frame), file);
+        progress.update();
+    }
+    progress.finish();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    core::logInfo("sim: ", solver.substeps(), " substeps in ", seconds, " s (",
+                  static_cast<double>(solver.size()) * static_cast<double>(solver.substeps()) /
+                      seconds,
+                  " particle updates/s), ", solver.guardReductions(),
+                  " guard reductions; wrote ", output, "/dendrite.####.vdb");
+    return kExitOk;
+}
+
 }  // namespace
 
 Runner addSimCommand(CLI::App& root) {
@@ -178,6 +264,11 @@ Runner addSimCommand(CLI::App& root) {
                                              "frames of a simulation start at 0 or later"));
         const double frameRate = sc.getFloat("scene.frame_rate");
         const GridSetup setup = setupFromScene(sc);
+        if (sc.getString("dendrite.solver") == "particles") {
+            if (s->mesh)
+                throw InputError("sim: --mesh needs the grid solver (dendrite.solver = \"grid\")");
+            return runParticles(sc, s->scene, s->output, device, frames, frameRate, setup);
+        }
         const core::FramePattern pattern(s->output + "/dendrite.####.vdb");
         const core::FramePattern meshPattern(s->output + "/ice.####.ply");
         const double slab = s->meshThickness * std::max(setup.nx, setup.ny) * setup.dx;
