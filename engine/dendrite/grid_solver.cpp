@@ -145,11 +145,19 @@ GridSolver::GridSolver(core::Device device, GridSetup setup)
         if (p.torque) mTorque = core::Buffer<double>(device, cells);
     }
     if (p.J != 0) mOriNorm = core::Buffer<double>(device, cells);
-    // The largest |T| the model can reach: the initial, boundary and ambient temperatures
-    // plus the latent heat of freezing everything (twice over, for overshoot).
-    mTBound = std::max({std::abs(th.initialTemperature), std::abs(th.ambientTemperature),
-                        std::abs(th.coldTemperature), std::abs(p.Te)}) +
-              2.0 * std::abs(p.K) + 1.0;
+    mTBound = temperatureBound(p, th);
+}
+
+PhaseImage GridSolver::phaseImage() const {
+    GridFields f = fields();
+    PhaseImage img;
+    img.nx = f.nx;
+    img.ny = f.ny;
+    img.dx = f.dx;
+    img.x0 = cellCoord(0, f.nx, f.dx);
+    img.y0 = cellCoord(0, f.ny, f.dx);
+    img.zeta = std::move(f.zeta);
+    return img;
 }
 
 namespace detail {

@@ -13,6 +13,7 @@
 #include "core/buffer.h"
 #include "core/device.h"
 #include "core/interrupt.h"
+#include "dendrite/analysis.h"
 #include "dendrite/params.h"
 #include "dendrite/stability.h"
 
@@ -67,6 +68,8 @@ struct GridFields {
 
 class GridSolver {
 public:
+    // ζ on the host as the measurement code takes it (cell centres, domain centred on 0).
+    PhaseImage phaseImage() const;
     // Validates the setup (throws InputError) and sets the initial state on `device`.
     GridSolver(core::Device device, GridSetup setup);
 

@@ -335,9 +335,7 @@ ParticleSolver::ParticleSolver(core::Device device, ParticleSetup setup)
     }
     if (p.J != 0) mOriNorm = core::Buffer<double>(device, n);
     const Thermal& th = mSetup.thermal;
-    mTBound = std::max({std::abs(th.initialTemperature), std::abs(th.ambientTemperature),
-                        std::abs(th.coldTemperature), std::abs(p.Te)}) +
-              2.0 * std::abs(p.K) + 1.0;
+    mTBound = temperatureBound(p, th);
 }
 
 void ParticleSolver::substep(double dt) {

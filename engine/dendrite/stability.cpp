@@ -42,4 +42,10 @@ StabilityLimits stabilityLimits(const Physics& p, const Thermal& t, double dx,
     return s;
 }
 
+double temperatureBound(const Physics& p, const Thermal& t) {
+    return std::max({std::abs(t.initialTemperature), std::abs(t.ambientTemperature),
+                     std::abs(t.coldTemperature), std::abs(p.Te)}) +
+           2.0 * std::abs(p.K) + 1.0;
+}
+
 }  // namespace rime::dendrite

@@ -15,6 +15,11 @@ struct StabilityLimits {
     double limit() const;    // the substep's: the smaller of phase and thermal
 };
 
+// The largest |T| the model can reach, for the guard's bounds check (both solvers): the initial,
+// boundary, ambient and melting temperatures plus the latent heat of freezing everything,
+// twice over for overshoot.
+double temperatureBound(const Physics& p, const Thermal& t);
+
 // `evolveOrientation` false leaves the orientation limit infinite.
 StabilityLimits stabilityLimits(const Physics& p, const Thermal& t, double dx,
                                 bool evolveOrientation);

@@ -20,25 +20,13 @@ using rime::core::Device;
 constexpr int kCells = 200;
 constexpr double kEndTime = 0.2;
 
-PhaseImage imageOf(const GridSolver& s) {
-    GridFields f = s.fields();
-    PhaseImage img;
-    img.nx = f.nx;
-    img.ny = f.ny;
-    img.dx = f.dx;
-    img.x0 = cellCoord(0, f.nx, f.dx);
-    img.y0 = cellCoord(0, f.ny, f.dx);
-    img.zeta = std::move(f.zeta);
-    return img;
-}
-
 FrontSpectrum grow(Device d, GridSetup setup, PhaseImage* out = nullptr) {
     GridSolver solver(d, std::move(setup));
     const auto t0 = std::chrono::steady_clock::now();
     solver.advanceTo(kEndTime);
     const double secs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    PhaseImage img = imageOf(solver);
+    PhaseImage img = solver.phaseImage();
     FrontSpectrum s = frontSpectrum(img, 0.0, 0.0, 0.5 * kCells * img.dx);
     std::printf("  j=%d delta=%g: %llu substeps in %.2f s, tip %.3f, mean %.3f, arms %d, "
                 "score %.3f\n", solver.setup().physics.j, solver.setup().physics.delta,

@@ -46,18 +46,6 @@ ParticleSetup particleSetup(const GridSetup& g) {
     return s;
 }
 
-PhaseImage gridImage(const GridSolver& s) {
-    GridFields f = s.fields();
-    PhaseImage img;
-    img.nx = f.nx;
-    img.ny = f.ny;
-    img.dx = f.dx;
-    img.x0 = cellCoord(0, f.nx, f.dx);
-    img.y0 = cellCoord(0, f.ny, f.dx);
-    img.zeta = std::move(f.zeta);
-    return img;
-}
-
 double particleSolidShare(const ParticleSolver& s) {
     const ParticleFields f = s.fields();
     size_t solid = 0;
@@ -98,7 +86,7 @@ TEST_P(ParticleSolverTest, MatchesTheGridOnAFlatPatch) {
         t0 = std::chrono::steady_clock::now();
         parts.advanceTo(t);
         partSecs += seconds(t0);
-        const PhaseImage gi = gridImage(grid);
+        const PhaseImage gi = grid.phaseImage();
         const PhaseImage pi = parts.resample(g.nx, g.ny, g.dx);
         const double fg = solidFraction(gi), fp = solidFraction(pi);
         lastGrid = frontSpectrum(gi, 0.0, 0.0, maxR);

@@ -23,18 +23,6 @@ constexpr int kCells = 200;
 constexpr double kEndTime = 0.2;
 constexpr double kPi = 3.14159265358979323846;
 
-PhaseImage imageOf(const GridSolver& s) {
-    GridFields f = s.fields();
-    PhaseImage img;
-    img.nx = f.nx;
-    img.ny = f.ny;
-    img.dx = f.dx;
-    img.x0 = cellCoord(0, f.nx, f.dx);
-    img.y0 = cellCoord(0, f.ny, f.dx);
-    img.zeta = std::move(f.zeta);
-    return img;
-}
-
 // The arms' polar angle on the ring of radius r: the phase of ζ's j-th angular mode there.
 double armAngleOnRing(const PhaseImage& img, double r, int j) {
     std::complex<double> c = 0;
@@ -69,7 +57,7 @@ TEST_P(SpiralTest, LogSpiralFieldBendsTheArmsAlongIt) {
         }
         GridSolver solver(GetParam(), std::move(setup));
         solver.advanceTo(kEndTime);
-        const PhaseImage img = imageOf(solver);
+        const PhaseImage img = solver.phaseImage();
         const FrontSpectrum s = frontSpectrum(img, 0.0, 0.0, 0.5 * kCells * img.dx);
         // Rings inside the crystal, clear of the seed and of the tips' rounding.
         const double r1 = 0.35 * s.tipRadius, r2 = 0.8 * s.tipRadius;

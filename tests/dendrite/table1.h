@@ -49,18 +49,6 @@ struct Metrics {
     int arms = 0;
 };
 
-inline PhaseImage image(const GridSolver& solver) {
-    GridFields f = solver.fields();
-    PhaseImage img;
-    img.nx = f.nx;
-    img.ny = f.ny;
-    img.dx = f.dx;
-    img.x0 = cellCoord(0, f.nx, f.dx);
-    img.y0 = cellCoord(0, f.ny, f.dx);
-    img.zeta = std::move(f.zeta);
-    return img;
-}
-
 // Grows until the tip reaches `radius` (checked every `check` s, up to `maxTime`): shapes are
 // compared at equal size, since branchiness and the spectrum change as a crystal grows.
 inline Metrics run(const GridSetup& s, double radius, const char* label = "",
@@ -73,7 +61,7 @@ inline Metrics run(const GridSetup& s, double radius, const char* label = "",
     FrontSpectrum fs;
     do {
         solver.advanceTo(solver.time() + check);
-        img = image(solver);
+        img = solver.phaseImage();
         fs = frontSpectrum(img, 0, 0, half);
     } while (fs.tipRadius < radius && solver.time() < maxTime);
     m.time = solver.time();
