@@ -7,6 +7,9 @@ branchiness.
     /usr/bin/python3 tools/dendrite_png.py -o docs/dendrite/dendrites.png \
         out/j4/dendrite.0009.vdb=j=4 out/j6/dendrite.0009.vdb=j=6 out/spiral/dendrite.0009.vdb=spiral
 
+Particle caches (dendrite.solver = "particles") are read through their resampled frames:
+`rime analyze dendrite CACHE --resampled DIR` writes them, with the metrics in CACHE.
+
 Needs /usr/bin/python3 (matplotlib and pyopenvdb).
 """
 import argparse
@@ -31,8 +34,11 @@ def read_phase(path):
     return arr[:, :, 0].T, nx * dx, ny * dx, meta  # rows = y
 
 
-def metrics_for(path):
-    summary = os.path.join(os.path.dirname(path), "analysis.json")
+def metrics_for(path, meta):
+    # A resampled particle frame (`rime analyze dendrite --resampled`) takes the metrics of the
+    # cache it came from.
+    source = meta.get("dendrite_resampled_from", path)
+    summary = os.path.join(os.path.dirname(source), "analysis.json")
     if not os.path.exists(summary):
         return None
     with open(summary) as f:
@@ -63,7 +69,7 @@ def main():
                   extent=(-w / 2, w / 2, -h / 2, h / 2), interpolation="bilinear")
         title = label or os.path.basename(path)
         title += "  t = %.3g s" % float(meta["rime_time"])
-        m = metrics_for(path)
+        m = metrics_for(path, meta)
         if m:
             j, frame = m
             s = frame["seeds"][0] if frame["seeds"] else None

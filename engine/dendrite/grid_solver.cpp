@@ -10,6 +10,7 @@
 #include "core/parallel.h"
 #include "core/rng.h"
 #include "dendrite/grid_stencil.h"
+#include "dendrite/initial_state.h"
 #include "dendrite/physics.h"
 
 namespace rime::dendrite {
@@ -18,73 +19,16 @@ namespace {
 
 // ζ may overshoot [0, 1] slightly near a sharp seed; beyond this it is an instability.
 constexpr double kZetaLow = -0.5, kZetaHigh = 1.5;
-constexpr int kMaxReductions = 10;  // the guard gives up below 2^-10 of the starting step
 
 void validate(const GridSetup& s) {
     auto fail = [](const std::string& what) { throw InputError("dendrite: " + what); };
     if (s.nx < 3 || s.ny < 3) fail("the grid needs at least 3 × 3 cells");
     if (!(s.dx > 0) || !std::isfinite(s.dx)) fail("dx must be positive");
-    const Physics& p = s.physics;
-    if (p.j < 1 || p.j > 32) fail("j must be in [1, 32]");
-    if (!(p.mZeta > 0)) fail("M_zeta must be positive");
-    if (!(p.a >= 0) || !(p.mOri >= 0)) fail("a and M_ori must be >= 0");
-    if (!(p.epsBar > 0)) fail("eps_bar must be positive");
-    if (!(p.alpha > 0 && p.alpha < 1)) fail("alpha must be in (0, 1)");
-    if (!(p.beta > 0)) fail("beta must be positive");
-    if (!(s.safety > 0 && s.safety <= 1)) fail("safety must be in (0, 1]");
-    if (s.guardInterval < 1) fail("guard interval must be >= 1");
+    validateModel(s.physics, s.safety, s.guardInterval, "dendrite");
     if (s.orientation.kind == OrientationKind::Field &&
         s.orientation.field.size() != static_cast<size_t>(s.nx) * static_cast<size_t>(s.ny))
         fail("the orientation field has " + std::to_string(s.orientation.field.size()) +
              " values for " + std::to_string(s.nx) + " × " + std::to_string(s.ny) + " cells");
-}
-
-double initialOrientation(const GridSetup& s, double x, double y, size_t cell) {
-    const OrientationSpec& o = s.orientation;
-    const double r = std::hypot(x - o.cx, y - o.cy);
-    switch (o.kind) {
-        case OrientationKind::SpiralLog:
-            // Clamped at half a cell so the centre cell gets a finite angle.
-            return o.angle + o.k * std::log(std::max(r, 0.5 * s.dx) / s.dx);
-        case OrientationKind::SpiralLinear: return o.angle + o.k * r;
-        case OrientationKind::Field: return o.field[cell];
-        case OrientationKind::Uniform:
-        default: return o.angle;
-    }
-}
-
-// Counter keys of the liquid's orientation disorder: substeps never reach them, so the
-// disorder is independent of the per-substep phase noise.
-constexpr uint64_t kOriNoiseCellKey = ~uint64_t{0};
-constexpr uint64_t kOriNoiseNodeKey = ~uint64_t{0} - 1;
-
-// u − ½ for the liquid's orientation disorder at (x, y), cell `cell`: per cell, or bilinear
-// value noise on a lattice of spacing `scale` anchored at the domain's corner.
-double orientationDisorder(const GridSetup& s, double x, double y, size_t cell) {
-    const double scale = s.orientation.noiseScale;
-    if (!(scale > 0))
-        return core::CounterRng(s.seed, cell, kOriNoiseCellKey).nextDouble() - 0.5;
-    const double u = (x + 0.5 * s.nx * s.dx) / scale, v = (y + 0.5 * s.ny * s.dx) / scale;
-    const double fu = std::floor(u), fv = std::floor(v);
-    const int64_t iu = static_cast<int64_t>(fu), iv = static_cast<int64_t>(fv);
-    const int64_t nodesX = static_cast<int64_t>(std::ceil(s.nx * s.dx / scale)) + 2;
-    auto node = [&](int64_t a, int64_t b) {
-        return core::CounterRng(s.seed, static_cast<uint64_t>(a + nodesX * b), kOriNoiseNodeKey)
-                   .nextDouble() -
-               0.5;
-    };
-    const double tu = u - fu, tv = v - fv;
-    return (1 - tv) * ((1 - tu) * node(iu, iv) + tu * node(iu + 1, iv)) +
-           tv * ((1 - tu) * node(iu, iv + 1) + tu * node(iu + 1, iv + 1));
-}
-
-bool isCold(const Thermal& t, Side side) {
-    switch (side) {
-        case Side::XMin: return t.xMin == Boundary::Cold;
-        case Side::XMax: return t.xMax == Boundary::Cold;
-        case Side::YMin: return t.yMin == Boundary::Cold;
-        default: return t.yMax == Boundary::Cold;
-    }
 }
 
 }  // namespace
@@ -97,7 +41,7 @@ GridSolver::GridSolver(core::Device device, GridSetup setup)
     // anything that could move it.
     mEvolveOri = p.mOri > 0 && (p.J != 0 || (p.torque && p.delta != 0));
     mLimits = stabilityLimits(p, mSetup.thermal, mSetup.dx, mEvolveOri);
-    mDt = mSetup.timeStep > 0 ? mSetup.timeStep : mSetup.safety * mLimits.limit();
+    mClock.dt = mSetup.timeStep > 0 ? mSetup.timeStep : mSetup.safety * mLimits.limit();
     if (mSetup.timeStep > mLimits.limit())
         core::logWarning("dendrite: time_step ", mSetup.timeStep, " exceeds the stability limit ",
                          mLimits.limit(), mSetup.guard ? "; the guard will reduce it if needed"
@@ -107,28 +51,22 @@ GridSolver::GridSolver(core::Device device, GridSetup setup)
     const size_t n = static_cast<size_t>(nx) * static_cast<size_t>(ny);
     std::vector<double> zeta(n, 0.0), T(n, mSetup.thermal.initialTemperature), ori(n, 0.0);
     const Thermal& th = mSetup.thermal;
-    const double w = mSetup.coldSeedWidth;
-    const double halfX = 0.5 * nx * mSetup.dx, halfY = 0.5 * ny * mSetup.dx;
+    const initial::Domain domain{nx * mSetup.dx, ny * mSetup.dx, mSetup.dx};
     for (int j = 0; j < ny; ++j) {
         for (int i = 0; i < nx; ++i) {
             const size_t c = static_cast<size_t>(i) + static_cast<size_t>(nx) * j;
             const double x = cellCoord(i, nx, mSetup.dx), y = cellCoord(j, ny, mSetup.dx);
-            bool solid = false;
-            for (const Seed& s : mSetup.seeds)
-                if ((x - s.x) * (x - s.x) + (y - s.y) * (y - s.y) < s.radius * s.radius)
-                    solid = true;
-            if (w > 0) {
-                solid = solid || (isCold(th, Side::XMin) && x + halfX < w) ||
-                        (isCold(th, Side::XMax) && halfX - x < w) ||
-                        (isCold(th, Side::YMin) && y + halfY < w) ||
-                        (isCold(th, Side::YMax) && halfY - y < w);
-            }
+            const bool solid =
+                initial::startsSolid(mSetup.seeds, th, domain, mSetup.coldSeedWidth, x, y);
             zeta[c] = solid ? 1.0 : 0.0;
-            ori[c] = initialOrientation(mSetup, x, y, c);
+            ori[c] = mSetup.orientation.kind == OrientationKind::Field
+                         ? mSetup.orientation.field[c]
+                         : initial::prescribedOrientation(mSetup.orientation, domain, x, y);
             // The liquid has no lattice yet: a disordered orientation that the growing solid
             // orders (KWC 2000, Warren et al. 2003); the seeds are single crystals.
             if (!solid && mSetup.orientation.noise != 0)
-                ori[c] += mSetup.orientation.noise * orientationDisorder(mSetup, x, y, c);
+                ori[c] += mSetup.orientation.noise *
+                          initial::orientationDisorder(mSetup.orientation, domain, mSetup.seed, x, y, c);
         }
     }
     const int64_t cells = static_cast<int64_t>(n);
@@ -267,7 +205,7 @@ void GridSolver::substep(double dt) {
                             mZetaNext.data(),
                             mTNext.data()};
     detail::gridSubstep(mDevice, StencilGrid{mSetup.nx, mSetup.ny, mSetup.dx}, mSetup.physics,
-                        mSetup.thermal, mSetup.seed, mStep, dt, f);
+                        mSetup.thermal, mSetup.seed, mClock.step, dt, f);
     std::swap(mZeta, mZetaNext);
     std::swap(mT, mTNext);
     if (mEvolveOri) orientationStep(dt);
@@ -295,53 +233,10 @@ bool GridSolver::withinBounds() const {
                                     mTBound) == 0;
 }
 
-void GridSolver::saveCheckpoint() {
-    mZetaSave = mZeta.to(mDevice);
-    mTSave = mT.to(mDevice);
-    mOriSave = mOri.to(mDevice);
-    mTimeSave = mTime;
-    mStepSave = mStep;
-}
-
-void GridSolver::restoreCheckpoint() {
-    mZeta = mZetaSave.to(mDevice);
-    mT = mTSave.to(mDevice);
-    mOri = mOriSave.to(mDevice);
-    mTime = mTimeSave;
-    mStep = mStepSave;
-}
-
 void GridSolver::advanceTo(double target, const core::Interrupter* interrupter) {
-    if (target < mTime) throw Error("dendrite: cannot step back in time");
-    while (mTime < target) {
-        const double start = mTime;
-        const double remaining = target - start;
-        // Equal substeps that land on the target exactly.
-        const double count = std::ceil(remaining / mDt * (1.0 - 1e-12));
-        const int64_t nSub = std::max<int64_t>(1, static_cast<int64_t>(count));
-        const double dt = remaining / static_cast<double>(nSub);
-        const int64_t chunk = std::min<int64_t>(nSub, mSetup.guardInterval);
-        if (mSetup.guard) saveCheckpoint();
-        for (int64_t k = 0; k < chunk; ++k) {
-            substep(dt);
-            ++mStep;
-        }
-        mTime = chunk == nSub ? target : start + dt * static_cast<double>(chunk);
-        if (mSetup.guard && !withinBounds()) {
-            restoreCheckpoint();
-            if (++mReductions > kMaxReductions)
-                throw Error("dendrite: the fields became non-finite or left their bounds "
-                            "(zeta in [-0.5, 1.5], |T| <= " + std::to_string(mTBound) +
-                            ") at t = " + std::to_string(start) + " even with the substep cut "
-                            "to " + std::to_string(dt) + " s (stability limit " +
-                            std::to_string(mLimits.limit()) + " s); check time_step and the "
-                            "physics parameters");
-            mDt = 0.5 * dt;
-            core::logWarning("dendrite: unstable at t = ", start, "; substep halved to ", mDt,
-                             " s (stability limit ", mLimits.limit(), " s)");
-        }
-        if (interrupter) interrupter->poll();
-    }
+    const GuardSettings g{mSetup.guard, mSetup.guardInterval, "dendrite", mTBound, mLimits.limit()};
+    guardedAdvance(mClock, target, mDevice, {&mZeta, &mT, &mOri}, g,
+                   [&](double dt) { substep(dt); }, [&] { return withinBounds(); }, interrupter);
 }
 
 GridFields GridSolver::fields() const {

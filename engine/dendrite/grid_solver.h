@@ -14,6 +14,7 @@
 #include "core/device.h"
 #include "core/interrupt.h"
 #include "dendrite/analysis.h"
+#include "dendrite/guarded_advance.h"
 #include "dendrite/params.h"
 #include "dendrite/stability.h"
 
@@ -78,11 +79,11 @@ public:
     // keep the fields finite and bounded.
     void advanceTo(double time, const core::Interrupter* interrupter = nullptr);
 
-    double time() const { return mTime; }
-    uint64_t substeps() const { return mStep; }
+    double time() const { return mClock.time; }
+    uint64_t substeps() const { return mClock.step; }
     const StabilityLimits& limits() const { return mLimits; }
-    double stepInForce() const { return mDt; }   // after any guard reductions
-    int guardReductions() const { return mReductions; }
+    double stepInForce() const { return mClock.dt; }   // after any guard reductions
+    int guardReductions() const { return mClock.reductions; }
     // θ_ori sub-steps per substep (explicit, each within the orientation stability limit).
     int orientationSubcycles() const { return mOriSubcycles; }
     bool evolvesOrientation() const { return mEvolveOri; }
@@ -98,25 +99,17 @@ public:
 private:
     void substep(double dt);
     void orientationStep(double dt);
-    void saveCheckpoint();
-    void restoreCheckpoint();
 
     core::Device mDevice;
     GridSetup mSetup;
     bool mEvolveOri = false;
     StabilityLimits mLimits;
-    double mDt = 0;
-    double mTime = 0;
-    uint64_t mStep = 0;
-    int mReductions = 0;
+    StepClock mClock;
     int mOriSubcycles = 0;
     double mTBound = 0;
 
     core::Buffer<double> mZeta, mT, mOri, mZetaNext, mTNext, mOriNext;
     core::Buffer<double> mE2, mP, mQ, mTorque, mOriNorm;  // per-substep scratch
-    core::Buffer<double> mZetaSave, mTSave, mOriSave;
-    double mTimeSave = 0;
-    uint64_t mStepSave = 0;
 };
 
 }  // namespace rime::dendrite

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 namespace rime::dendrite {
 
@@ -42,5 +43,9 @@ struct Thermal {
     Boundary xMin = Boundary::Insulated, xMax = Boundary::Insulated;
     Boundary yMin = Boundary::Insulated, yMax = Boundary::Insulated;
 };
+
+// Throws InputError ("<who>: ...") for parameters outside the model's range, or a substep
+// safety / guard interval that cannot work. Shared by both solvers.
+void validateModel(const Physics& p, double safety, int guardInterval, const std::string& who);
 
 }  // namespace rime::dendrite

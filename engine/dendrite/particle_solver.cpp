@@ -11,7 +11,9 @@
 #include "core/parallel.h"
 #include "core/rng.h"
 #include "dendrite/grid_stencil.h"
+#include "dendrite/initial_state.h"
 #include "dendrite/physics.h"
+#include "film/pair_table.h"
 #include "film/geometry.h"
 #include "film/kernel.h"
 #include "film/operators.h"
@@ -24,12 +26,10 @@ using core::Vec3f;
 namespace {
 
 constexpr double kZetaLow = -0.5, kZetaHigh = 1.5;  // the grid guard's bounds
-constexpr int kMaxReductions = 10;
 
 // Counter keys of the set-up draws; substeps (the noise's third key) never reach them.
 constexpr uint64_t kJitterKey = ~uint64_t{0} - 10;
 constexpr uint64_t kFrameKey = ~uint64_t{0} - 11;
-constexpr uint64_t kOriNoiseKey = ~uint64_t{0} - 12;
 
 void validate(const ParticleSetup& s) {
     auto fail = [](const std::string& what) { throw InputError("dendrite particles: " + what); };
@@ -37,35 +37,10 @@ void validate(const ParticleSetup& s) {
     if (!(s.spacing > 0) || !std::isfinite(s.spacing)) fail("spacing must be positive");
     if (!(s.jitter >= 0 && s.jitter < 0.5)) fail("jitter must be in [0, 0.5)");
     if (!(s.supportFactor >= 2 && s.supportFactor <= 6)) fail("support factor must be in [2, 6]");
-    const Physics& p = s.physics;
-    if (p.j < 1 || p.j > 32) fail("j must be in [1, 32]");
-    if (!(p.mZeta > 0)) fail("M_zeta must be positive");
-    if (!(p.a >= 0) || !(p.mOri >= 0)) fail("a and M_ori must be >= 0");
-    if (!(p.epsBar > 0)) fail("eps_bar must be positive");
-    if (!(p.alpha > 0 && p.alpha < 1)) fail("alpha must be in (0, 1)");
-    if (!(p.beta > 0)) fail("beta must be positive");
-    if (!(s.safety > 0 && s.safety <= 1)) fail("safety must be in (0, 1]");
-    if (s.guardInterval < 1) fail("guard interval must be >= 1");
-    const Thermal& t = s.thermal;
-    if (t.xMin == Boundary::Cold || t.xMax == Boundary::Cold || t.yMin == Boundary::Cold ||
-        t.yMax == Boundary::Cold)
-        fail("cold sides are not supported on particles (the patch edge is insulated)");
+    validateModel(s.physics, s.safety, s.guardInterval, "dendrite particles");
     if (s.orientation.kind == OrientationKind::Field)
         fail("a per-cell orientation field is not supported on particles");
-    if (s.orientation.noiseScale > 0)
-        fail("smooth (noise_scale) orientation disorder is not supported on particles");
     if (static_cast<int64_t>(s.nx) * s.ny > 0xFFFFFFFFll) fail("too many particles");
-}
-
-double planeOrientation(const ParticleSetup& s, double x, double y) {
-    const OrientationSpec& o = s.orientation;
-    const double r = std::hypot(x - o.cx, y - o.cy);
-    switch (o.kind) {
-        case OrientationKind::SpiralLog:
-            return o.angle + o.k * std::log(std::max(r, 0.5 * s.spacing) / s.spacing);
-        case OrientationKind::SpiralLinear: return o.angle + o.k * r;
-        default: return o.angle;
-    }
 }
 
 }  // namespace
@@ -97,6 +72,15 @@ ParticleOperatorBounds measureBounds(core::Device device, const film::OperatorCo
     return {rowMax(device, c, true), rowMax(device, c, false)};
 }
 
+// The cached pair geometry (film::PairTable) plus what the kernels read per neighbour: its
+// area and normal, and, when angles are compared, the turn of its frame into the target's.
+struct PairGeometry {
+    film::PairView pairs;
+    const float* area;
+    const Vec3f* normal;
+    const double* turn;  // per pair: frameTurn(t1_A, t2_A, t1_B); null when no angle is compared
+};
+
 struct PhaseFields {
     const double* zeta;
     const double* T;
@@ -109,96 +93,139 @@ struct PhaseFields {
     double *zetaNext, *TNext;
 };
 
-// |∇θ_ori| at A with neighbours' angles rotated into A's frame and wrapped modulo 2π/j.
-RIME_XPU_INLINE Vec3d orientationGradient(const film::OperatorContext& c, int64_t i,
-                                          const double* ori, const Vec3f* t1, int j) {
-    const Vec3f t1a = t1[i], t2a = cross(c.targetN[i], t1a);
-    const double oa = ori[i];
-    Vec3d g{};
-    c.forEachPair(i, [&](uint32_t b, const Vec3f& gw, float) {
-        const double d = wrapOrientation(ori[b] + frameTurn(t1a, t2a, t1[b]) - oa, j);
-        const double s = static_cast<double>(c.source.area[b]) * d;
-        g += Vec3d{gw.x * s, gw.y * s, gw.z * s};
-    });
-    return g;
+// Δθ_AB for pair k: B's angle rotated into A's frame, minus A's, wrapped modulo 2π/j.
+RIME_XPU_INLINE double angleDifference(const PairGeometry& g, uint64_t k, uint32_t b,
+                                       const double* ori, double oa, int j) {
+    return wrapOrientation(ori[b] + g.turn[k] - oa, j);
 }
 
-void phaseSubstep(core::Device device, const film::OperatorContext c, Physics p, Thermal th,
-                  uint64_t seed, uint64_t step, double dt, PhaseFields f) {
-    const int64_t n = c.targetCount;
+RIME_XPU_INLINE Vec3d scaled(const Vec3f& v, double s) { return Vec3d{v.x * s, v.y * s, v.z * s}; }
+
+// ∇ζ at A by eq. (12) and, when wanted, ∇θ_ori with the neighbours' angles in A's frame: one
+// pass over A's pairs for both (the sums are the operators' own, in the same order).
+RIME_XPU_INLINE void phaseGradients(const PairGeometry& g, int64_t i, const double* zeta,
+                                    const double* ori, int j, bool wantOri, Vec3d& gradZeta,
+                                    Vec3d& gradOri) {
+    const double za = zeta[i], oa = ori[i];
+    gradZeta = Vec3d{};
+    gradOri = Vec3d{};
+    for (uint64_t k = g.pairs.begin(i); k < g.pairs.end(i); ++k) {
+        const uint32_t b = g.pairs.source[k];
+        const Vec3f gw = g.pairs.gradW[k];
+        const double ab = static_cast<double>(g.area[b]);
+        gradZeta += scaled(gw, ab * (zeta[b] - za));
+        if (wantOri) gradOri += scaled(gw, ab * angleDifference(g, k, b, ori, oa, j));
+    }
+}
+
+// ε and ε_θ from ∇ζ, with both angles in the particle's own frame.
+RIME_XPU_INLINE Anisotropy localAnisotropy(const Physics& p, const Vec3d& g, const Vec3f& nf,
+                                           const Vec3f& t1f, double ori, double& gu, double& gv) {
+    const Vec3f t2f = cross(nf, t1f);
+    gu = g.x * t1f.x + g.y * t1f.y + g.z * t1f.z;
+    gv = g.x * t2f.x + g.y * t2f.y + g.z * t2f.z;
+    const double tj = p.j * ori;
+    return anisotropy(p, gu, gv, cos(tj), sin(tj));
+}
+
+void phaseSubstep(core::Device device, int64_t n, const Vec3f* normal, PairGeometry g, Physics p,
+                  Thermal th, uint64_t seed, uint64_t step, double dt, PhaseFields f,
+                  const uint8_t* coldContact) {
     // Pass 1: ∇ζ by eq. (12), its direction in the particle's own frame, ε and ε_θ there, and
     // the two fluxes the divergence needs: ε² (per particle, averaged per pair below) and the
     // cross terms' εε_θ N × ∇ζ (on the plane: (−∂yζ, ∂xζ), the grid's (−P, Q)).
     core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t i) {
-        const Vec3d g = film::gradientAt<double>(c, i, f.zeta[i], f.zeta);
-        const Vec3f nf = c.targetN[i], t1f = f.t1[i], t2f = cross(nf, t1f);
-        const Vec3d na{nf.x, nf.y, nf.z};
-        const double gu = g.x * t1f.x + g.y * t1f.y + g.z * t1f.z;
-        const double gv = g.x * t2f.x + g.y * t2f.y + g.z * t2f.z;
-        const double tj = p.j * f.ori[i];
-        const Anisotropy an = anisotropy(p, gu, gv, cos(tj), sin(tj));
+        Vec3d gz, go;
+        phaseGradients(g, i, f.zeta, f.ori, p.j, f.oriNorm != nullptr, gz, go);
+        const Vec3f nf = normal[i];
+        double gu, gv;
+        const Anisotropy an = localAnisotropy(p, gz, nf, f.t1[i], f.ori[i], gu, gv);
         f.e2[i] = an.eps * an.eps;
-        f.flux[i] = cross(na, g) * (an.eps * an.epsDeriv);
-        if (f.oriNorm) f.oriNorm[i] = length(orientationGradient(c, i, f.ori, f.t1, p.j));
+        f.flux[i] = cross(Vec3d{nf.x, nf.y, nf.z}, gz) * (an.eps * an.epsDeriv);
+        if (f.oriNorm) f.oriNorm[i] = length(go);
     });
-    // Pass 2: ∇·(ε²∇ζ) as eq. (12)'s Laplacian with ε² averaged per pair (the grid's face
-    // average: a compact stencil, no odd-even decoupling), the cross terms by eq. (12)'s
-    // divergence of the flux, ∇²T by eq. (12)'s Laplacian.
+    // Pass 2, one loop over the pairs for three sums: ∇·(ε²∇ζ) as eq. (12)'s Laplacian with ε²
+    // averaged per pair (the grid's face average: a compact stencil, no odd-even decoupling),
+    // the cross terms by eq. (12)'s divergence of the flux, ∇²T by eq. (12)'s Laplacian.
     core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t i) {
-        const double zc = f.zeta[i], ec = f.e2[i];
-        double div = 0.0;
-        c.forEachPair(i, [&](uint32_t b, const Vec3f& gw, float r3) {
-            const double w = static_cast<double>(c.source.area[b] * 2.0f * length(gw) / r3);
+        const double zc = f.zeta[i], ec = f.e2[i], Tc = f.T[i];
+        const Vec3d wa = f.flux[i];
+        double div = 0.0, cross = 0.0, lapT = 0.0;
+        for (uint64_t k = g.pairs.begin(i); k < g.pairs.end(i); ++k) {
+            const uint32_t b = g.pairs.source[k];
+            const Vec3f gw = g.pairs.gradW[k];
+            const double w = static_cast<double>(g.pairs.lapWeight[k]);
             div += w * 0.5 * (ec + f.e2[b]) * (f.zeta[b] - zc);
-        });
-        div += film::divergenceAt<double>(c, i, f.flux[i], f.flux);
+            const Vec3f nbf = g.normal[b];
+            const Vec3d nb{nbf.x, nbf.y, nbf.z};
+            Vec3d dw = f.flux[b] - wa;
+            dw -= nb * dot(dw, nb);  // T_B
+            cross += static_cast<double>(g.area[b]) * (dw.x * gw.x + dw.y * gw.y + dw.z * gw.z);
+            lapT += w * (f.T[b] - Tc);
+        }
+        div += cross;
         const double chi =
             p.noise != 0
                 ? core::CounterRng(seed, static_cast<uint64_t>(f.id[i]), step).nextDouble() - 0.5
                 : 0.0;
         const double gradOri = f.oriNorm ? f.oriNorm[i] : 0.0;
-        const double zn = zc + dt * phaseRate(p, div, phaseReaction(p, zc, f.T[i], gradOri, chi));
+        const double zn = zc + dt * phaseRate(p, div, phaseReaction(p, zc, Tc, gradOri, chi));
         f.zetaNext[i] = zn;
-        const double lapT = film::laplacianAt<double>(c, i, f.T[i], f.T);
-        f.TNext[i] = f.T[i] + dt * (p.a * lapT + newtonCooling(th, f.T[i])) + p.K * (zn - zc);
+        // A cold contact holds its particles at the cold temperature (Dirichlet).
+        f.TNext[i] = coldContact && coldContact[i]
+                         ? th.coldTemperature
+                         : Tc + dt * (p.a * lapT + newtonCooling(th, Tc)) + p.K * (zn - zc);
     });
 }
 
 // One explicit θ_ori step with ζ held: M_ori [J ∇·(p(ζ)∇θ/|∇θ|_β) (+ εε_θ|∇ζ|²)], the TV
 // divergence in the Laplacian's pair form with p and |∇θ|_β averaged per pair and the
 // neighbour's angle rotated into A's frame and wrapped (the grid's tvDivergence).
-void orientationSubstep(core::Device device, const film::OperatorContext c, Physics p, double dt,
-                        const double* zeta, const double* ori, const Vec3f* t1, double* oriNorm,
-                        double* torque, double* oriNext) {
-    const int64_t n = c.targetCount;
+void orientationSubstep(core::Device device, int64_t n, const Vec3f* normal, PairGeometry g,
+                        Physics p, double dt, const double* zeta, const double* ori,
+                        const Vec3f* t1, double* oriNorm, double* torque, double* oriNext) {
     core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t i) {
-        if (oriNorm) oriNorm[i] = length(orientationGradient(c, i, ori, t1, p.j));
+        Vec3d gz, go;
+        phaseGradients(g, i, zeta, ori, p.j, oriNorm != nullptr, gz, go);
+        if (oriNorm) oriNorm[i] = length(go);
         if (torque) {
-            const Vec3d g = film::gradientAt<double>(c, i, zeta[i], zeta);
-            const Vec3f t1f = t1[i], t2f = cross(c.targetN[i], t1f);
-            const double gu = g.x * t1f.x + g.y * t1f.y + g.z * t1f.z;
-            const double gv = g.x * t2f.x + g.y * t2f.y + g.z * t2f.z;
-            const double tj = p.j * ori[i];
-            torque[i] = orientationTorque(anisotropy(p, gu, gv, cos(tj), sin(tj)), gu, gv);
+            double gu, gv;
+            const Anisotropy an = localAnisotropy(p, gz, normal[i], t1[i], ori[i], gu, gv);
+            torque[i] = orientationTorque(an, gu, gv);
         }
     });
     core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t i) {
         double tv = 0.0;
         if (oriNorm) {
-            const Vec3f t1a = t1[i], t2a = cross(c.targetN[i], t1a);
             const double oa = ori[i], pa = solidWeight(zeta[i]);
             const double na = regularisedNorm(oriNorm[i], 0.0, p.beta);
-            c.forEachPair(i, [&](uint32_t b, const Vec3f& gw, float r3) {
-                const double w = static_cast<double>(c.source.area[b] * 2.0f * length(gw) / r3);
-                const double d = wrapOrientation(ori[b] + frameTurn(t1a, t2a, t1[b]) - oa, p.j);
+            for (uint64_t k = g.pairs.begin(i); k < g.pairs.end(i); ++k) {
+                const uint32_t b = g.pairs.source[k];
+                const double w = static_cast<double>(g.pairs.lapWeight[k]);
+                const double d = angleDifference(g, k, b, ori, oa, p.j);
                 const double pf = 0.5 * (pa + solidWeight(zeta[b]));
                 const double nf = 0.5 * (na + regularisedNorm(oriNorm[b], 0.0, p.beta));
                 tv += w * pf * d / nf;
-            });
+            }
             tv *= p.J;
         }
         oriNext[i] = ori[i] + dt * p.mOri * (tv + (torque ? torque[i] : 0.0));
     });
+}
+
+// Per pair, the turn of B's frame into A's (frameTurn), cached with the pair table.
+core::Buffer<double> pairTurns(core::Device device, const film::OperatorContext& c,
+                               const film::PairTable& table, const Vec3f* t1) {
+    core::Buffer<double> turn(device, table.pairCount());
+    double* out = turn.data();
+    const film::PairView pairs = table.view();
+    const Vec3f* normal = c.targetN;
+    core::ParallelFor(device, table.targetCount(), RIME_XPU_LAMBDA(int64_t i) {
+        const Vec3f t1a = t1[i], t2a = cross(normal[i], t1a);
+        for (uint64_t k = pairs.begin(i); k < pairs.end(i); ++k)
+            out[k] = frameTurn(t1a, t2a, t1[pairs.source[k]]);
+    });
+    return turn;
 }
 
 int64_t countOutOfBounds(core::Device device, int64_t n, const double* zeta, const double* T,
@@ -230,6 +257,24 @@ void shepard(core::Device device, const film::Neighborhood& nb, const Vec3f* tar
 }
 
 }  // namespace particle_kernels
+
+ParticleSetup particleSetupLike(const GridSetup& g) {
+    ParticleSetup s;
+    s.nx = g.nx;
+    s.ny = g.ny;
+    s.spacing = g.dx;
+    s.physics = g.physics;
+    s.thermal = g.thermal;
+    s.seeds = g.seeds;
+    s.coldSeedWidth = g.coldSeedWidth;
+    s.orientation = g.orientation;
+    s.seed = g.seed;
+    s.safety = g.safety;
+    s.timeStep = g.timeStep;
+    s.guard = g.guard;
+    s.guardInterval = g.guardInterval;
+    return s;
+}
 
 StabilityLimits particleStabilityLimits(const Physics& p, const Thermal& t,
                                         const ParticleOperatorBounds& b, double spacing,
@@ -275,11 +320,16 @@ ParticleSolver::ParticleSolver(core::Device device, ParticleSetup setup)
     std::vector<int64_t> id(static_cast<size_t>(n));
     std::vector<double> zeta(static_cast<size_t>(n), 0.0),
         T(static_cast<size_t>(n), mSetup.thermal.initialTemperature), ori(static_cast<size_t>(n));
+    std::vector<uint8_t> cold(static_cast<size_t>(n), 0);
+    bool anyCold = false;
+    const initial::Domain domain{nx * h, ny * h, h};
+    const Thermal& th = mSetup.thermal;
     for (int64_t k = 0; k < n; ++k) {
         const int i = static_cast<int>(k % nx), j = static_cast<int>(k / nx);
+        const double x0 = cellCoord(i, nx, h), y0 = cellCoord(j, ny, h);
         core::CounterRng rng(mSetup.seed, static_cast<uint64_t>(k), kJitterKey);
-        const double x = cellCoord(i, nx, h) + mSetup.jitter * h * (2.0 * rng.nextDouble() - 1.0);
-        const double y = cellCoord(j, ny, h) + mSetup.jitter * h * (2.0 * rng.nextDouble() - 1.0);
+        const double x = x0 + mSetup.jitter * h * (2.0 * rng.nextDouble() - 1.0);
+        const double y = y0 + mSetup.jitter * h * (2.0 * rng.nextDouble() - 1.0);
         const size_t c = static_cast<size_t>(k);
         P[c] = Vec3f{static_cast<float>(x), static_cast<float>(y), 0.0f};
         const double frame =
@@ -288,14 +338,19 @@ ParticleSolver::ParticleSolver(core::Device device, ParticleSetup setup)
                 : 0.0;
         T1[c] = Vec3f{static_cast<float>(std::cos(frame)), static_cast<float>(std::sin(frame)), 0.0f};
         id[c] = k;
-        bool solid = false;
-        for (const Seed& s : mSetup.seeds)
-            if ((x - s.x) * (x - s.x) + (y - s.y) * (y - s.y) < s.radius * s.radius) solid = true;
+        const bool solid = initial::startsSolid(mSetup.seeds, th, domain, mSetup.coldSeedWidth, x, y);
         zeta[c] = solid ? 1.0 : 0.0;
-        double o = planeOrientation(mSetup, x, y);
+        // The cold contact: the outermost lattice row along a cold side, chosen by lattice
+        // position so that jitter never moves a particle in or out of it.
+        if (initial::distanceToCold(th, domain, x0, y0) < h) {
+            cold[c] = 1;
+            T[c] = th.coldTemperature;
+            anyCold = true;
+        }
+        double o = initial::prescribedOrientation(mSetup.orientation, domain, x, y);
         if (!solid && mSetup.orientation.noise != 0)
-            o += mSetup.orientation.noise *
-                 (core::CounterRng(mSetup.seed, static_cast<uint64_t>(k), kOriNoiseKey).nextDouble() - 0.5);
+            o += mSetup.orientation.noise * initial::orientationDisorder(mSetup.orientation, domain,
+                                                                         mSetup.seed, x, y, c);
         // Stored in the particle's own frame: the angle from its t1, which is measured from
         // float t1 so that frameTurn() sees exactly the frame that was used here.
         ori[c] = o - std::atan2(static_cast<double>(T1[c].y), static_cast<double>(T1[c].x));
@@ -311,11 +366,13 @@ ParticleSolver::ParticleSolver(core::Device device, ParticleSetup setup)
     mSelf = film::findNeighbors(mGrid, mSet.span<film::Attr::Position>(), radius);
     film::computeAreas(device, mSet.span<film::Attr::Position>(), mSet.span<film::Attr::Normal>(),
                        mSelf, mSet.span<film::Attr::Area>());
-    mBounds = particle_kernels::measureBounds(device, film::selfContext(mSet, mSelf));
+    const film::OperatorContext context = film::selfContext(mSet, mSelf);
+    mBounds = particle_kernels::measureBounds(device, context);
+    mPairs = film::PairTable(device, context);
 
     mEvolveOri = p.mOri > 0 && (p.J != 0 || (p.torque && p.delta != 0));
     mLimits = particleStabilityLimits(p, mSetup.thermal, mBounds, h, mEvolveOri);
-    mDt = mSetup.timeStep > 0 ? mSetup.timeStep : mSetup.safety * mLimits.limit();
+    mClock.dt = mSetup.timeStep > 0 ? mSetup.timeStep : mSetup.safety * mLimits.limit();
     if (mSetup.timeStep > mLimits.limit())
         core::logWarning("dendrite particles: time_step ", mSetup.timeStep,
                          " exceeds the stability limit ", mLimits.limit(),
@@ -334,8 +391,16 @@ ParticleSolver::ParticleSolver(core::Device device, ParticleSetup setup)
         if (p.torque) mTorque = core::Buffer<double>(device, n);
     }
     if (p.J != 0) mOriNorm = core::Buffer<double>(device, n);
-    const Thermal& th = mSetup.thermal;
+    if (p.J != 0 || mEvolveOri)
+        mPairTurn = particle_kernels::pairTurns(device, context, mPairs,
+                                                mSet.data<film::Attr::Tangent>());
+    if (anyCold) mColdContact = core::Buffer<uint8_t>::fromHost(device, cold);
     mTBound = temperatureBound(p, th);
+}
+
+particle_kernels::PairGeometry ParticleSolver::pairGeometry() const {
+    return {mPairs.view(), mSet.data<film::Attr::Area>(), mSet.data<film::Attr::Normal>(),
+            mPairTurn.size() > 0 ? mPairTurn.data() : nullptr};
 }
 
 void ParticleSolver::substep(double dt) {
@@ -344,8 +409,10 @@ void ParticleSolver::substep(double dt) {
                                 mE2.data(),   mFlux.data(),
                                 mSetup.physics.J != 0 ? mOriNorm.data() : nullptr,
                                 mZetaNext.data(), mTNext.data()};
-    particle_kernels::phaseSubstep(mDevice, film::selfContext(mSet, mSelf), mSetup.physics, mSetup.thermal,
-                         mSetup.seed, mStep, dt, f);
+    particle_kernels::phaseSubstep(mDevice, mSet.size(), mSet.data<film::Attr::Normal>(),
+                                   pairGeometry(), mSetup.physics, mSetup.thermal, mSetup.seed,
+                                   mClock.step, dt, f,
+                                   mColdContact.size() > 0 ? mColdContact.data() : nullptr);
     std::swap(mZeta, mZetaNext);
     std::swap(mT, mTNext);
     if (mEvolveOri) orientationStep(dt);
@@ -358,9 +425,10 @@ void ParticleSolver::orientationStep(double dt) {
     mOriSubcycles = std::max(1, static_cast<int>(std::min(count, 1e6)));
     const double h = dt / mOriSubcycles;
     const Physics& p = mSetup.physics;
-    const film::OperatorContext c = film::selfContext(mSet, mSelf);
+    const particle_kernels::PairGeometry g = pairGeometry();
     for (int k = 0; k < mOriSubcycles; ++k) {
-        particle_kernels::orientationSubstep(mDevice, c, p, h, mZeta.data(), mOri.data(),
+        particle_kernels::orientationSubstep(mDevice, mSet.size(), mSet.data<film::Attr::Normal>(),
+                                   g, p, h, mZeta.data(), mOri.data(),
                                    mSet.data<film::Attr::Tangent>(),
                                    p.J != 0 ? mOriNorm.data() : nullptr,
                                    p.torque ? mTorque.data() : nullptr, mOriNext.data());
@@ -374,44 +442,10 @@ bool ParticleSolver::withinBounds() const {
 }
 
 void ParticleSolver::advanceTo(double target, const core::Interrupter* interrupter) {
-    if (target < mTime) throw Error("dendrite particles: cannot step back in time");
-    while (mTime < target) {
-        const double start = mTime;
-        const double remaining = target - start;
-        const double count = std::ceil(remaining / mDt * (1.0 - 1e-12));
-        const int64_t nSub = std::max<int64_t>(1, static_cast<int64_t>(count));
-        const double dt = remaining / static_cast<double>(nSub);
-        const int64_t chunk = std::min<int64_t>(nSub, mSetup.guardInterval);
-        const uint64_t stepSave = mStep;
-        if (mSetup.guard) {
-            mZetaSave = mZeta.to(mDevice);
-            mTSave = mT.to(mDevice);
-            mOriSave = mOri.to(mDevice);
-        }
-        for (int64_t k = 0; k < chunk; ++k) {
-            substep(dt);
-            ++mStep;
-        }
-        mTime = chunk == nSub ? target : start + dt * static_cast<double>(chunk);
-        if (mSetup.guard && !withinBounds()) {
-            mZeta = mZetaSave.to(mDevice);
-            mT = mTSave.to(mDevice);
-            mOri = mOriSave.to(mDevice);
-            mTime = start;
-            mStep = stepSave;
-            if (++mReductions > kMaxReductions)
-                throw Error("dendrite particles: the fields became non-finite or left their "
-                            "bounds (zeta in [-0.5, 1.5], |T| <= " + std::to_string(mTBound) +
-                            ") at t = " + std::to_string(start) + " even with the substep cut "
-                            "to " + std::to_string(dt) + " s (stability limit " +
-                            std::to_string(mLimits.limit()) + " s); check time_step and the "
-                            "physics parameters");
-            mDt = 0.5 * dt;
-            core::logWarning("dendrite particles: unstable at t = ", start, "; substep halved to ",
-                             mDt, " s (stability limit ", mLimits.limit(), " s)");
-        }
-        if (interrupter) interrupter->poll();
-    }
+    const GuardSettings g{mSetup.guard, mSetup.guardInterval, "dendrite particles", mTBound,
+                          mLimits.limit()};
+    guardedAdvance(mClock, target, mDevice, {&mZeta, &mT, &mOri}, g,
+                   [&](double dt) { substep(dt); }, [&] { return withinBounds(); }, interrupter);
 }
 
 ParticleFields ParticleSolver::fields() const {

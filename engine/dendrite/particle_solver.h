@@ -22,12 +22,18 @@
 #include "core/vec.h"
 #include "dendrite/analysis.h"
 #include "dendrite/grid_solver.h"  // Seed, OrientationSpec
+#include "dendrite/guarded_advance.h"
 #include "dendrite/params.h"
 #include "film/neighborhood.h"
+#include "film/pair_table.h"
 #include "film/particle_set.h"
 #include "spatial/hash_grid.h"
 
 namespace rime::dendrite {
+
+namespace particle_kernels {
+struct PairGeometry;
+}
 
 struct ParticleSetup {
     // The patch: nx × ny particles on a lattice of spacing `spacing` (the grid's cell centres
@@ -41,9 +47,14 @@ struct ParticleSetup {
     // every frame is the plane's (x, y).
     bool randomFrames = false;
     Physics physics;
-    Thermal thermal;  // insulated sides only (cold sides are not modelled on particles yet)
+    // Cold sides: the outermost lattice row along each is a cold contact, held at
+    // coldTemperature (the grid holds a ghost cell half a spacing further out).
+    Thermal thermal;
     std::vector<Seed> seeds;
-    OrientationSpec orientation;  // Uniform, SpiralLog, SpiralLinear (angles in the plane's frame)
+    double coldSeedWidth = 0;  // solid strip this wide along every cold side (0: none)
+    // Uniform, SpiralLog, SpiralLinear (angles in the plane's frame), with per-particle or
+    // smooth (noiseScale) liquid disorder drawn as the grid draws it.
+    OrientationSpec orientation;
     uint64_t seed = 0;
     double safety = 0.8;
     double timeStep = 0;
@@ -70,12 +81,12 @@ public:
 
     void advanceTo(double time, const core::Interrupter* interrupter = nullptr);
 
-    double time() const { return mTime; }
-    uint64_t substeps() const { return mStep; }
+    double time() const { return mClock.time; }
+    uint64_t substeps() const { return mClock.step; }
     const StabilityLimits& limits() const { return mLimits; }
     const ParticleOperatorBounds& operatorBounds() const { return mBounds; }
-    double stepInForce() const { return mDt; }
-    int guardReductions() const { return mReductions; }
+    double stepInForce() const { return mClock.dt; }
+    int guardReductions() const { return mClock.reductions; }
     int orientationSubcycles() const { return mOriSubcycles; }
     bool evolvesOrientation() const { return mEvolveOri; }
     const ParticleSetup& setup() const { return mSetup; }
@@ -93,6 +104,7 @@ public:
     PhaseImage resample(int nx, int ny, double dx) const;
 
 private:
+    particle_kernels::PairGeometry pairGeometry() const;
     void substep(double dt);
     void orientationStep(double dt);
 
@@ -101,12 +113,14 @@ private:
     film::ParticleSet mSet;
     spatial::HashGrid mGrid;
     film::Neighborhood mSelf;
+    film::PairTable mPairs;          // eq. (12) pair weights, built once (the patch is fixed)
+    core::Buffer<double> mPairTurn;  // per pair: B's frame turned into A's (when angles matter)
+    core::Buffer<uint8_t> mColdContact;  // 1: held at the cold temperature; empty: none
     ParticleOperatorBounds mBounds;
     bool mEvolveOri = false;
     StabilityLimits mLimits;
-    double mDt = 0, mTime = 0;
-    uint64_t mStep = 0;
-    int mReductions = 0, mOriSubcycles = 0;
+    StepClock mClock;
+    int mOriSubcycles = 0;
     double mTBound = 0;
 
     core::Buffer<int64_t> mId;
@@ -114,8 +128,11 @@ private:
     core::Buffer<double> mE2, mOriNorm;        // per-substep scratch
     core::Buffer<core::Vec3d> mFlux;           // εε_θ N × ∇ζ, the cross terms' flux
     core::Buffer<double> mTorque;
-    core::Buffer<double> mZetaSave, mTSave, mOriSave;
 };
+
+// The grid's set-up on particles: one particle per cell (spacing = dx, the same patch), the
+// same physics, thermal environment, seeds, orientation and noise seed, substep controls.
+ParticleSetup particleSetupLike(const GridSetup& grid);
 
 // The explicit limits of the particle discretisation (documented in docs/dendrite-particles.md):
 // Gershgorin on the assembled operators, with Λ and Γ measured on the set.

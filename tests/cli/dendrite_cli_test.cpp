@@ -57,6 +57,22 @@ TEST(DendriteCli, ParticleCachesMeasureLikeTheGrid) {
     EXPECT_NEAR(n[1].solid / n[0].solid, 1.0, 0.10);
     EXPECT_EQ(n[0].arms, 6);
     EXPECT_EQ(n[1].arms, 6);
+
+    // The resampled particle frames are grid caches: measured again, they give the same numbers.
+    const fs::path resampled = d / "particles-resampled";
+    const Result write = run("analyze dendrite '" + (d / "particles").string() +
+                                 "' --quiet --resampled '" + resampled.string() + "'",
+                             d);
+    ASSERT_EQ(write.code, 0) << write.err;
+    const Result info = run("info '" + (resampled / "dendrite.0003.vdb").string() + "'", d);
+    ASSERT_EQ(info.code, 0) << info.err;
+    EXPECT_NE(info.out.find("phase"), std::string::npos) << info.out;
+    EXPECT_EQ(info.out.find("points"), std::string::npos) << info.out;
+    const Result again = run("analyze dendrite '" + resampled.string() + "' --quiet", d);
+    ASSERT_EQ(again.code, 0) << again.err;
+    const FrameNumbers r = lastFrame(slurp(resampled / "analysis.json"));
+    EXPECT_NEAR(r.solid, n[1].solid, 1e-6);  // float storage of the image
+    EXPECT_EQ(r.arms, n[1].arms);
 }
 
 TEST(DendriteCli, ParticlesRefuseTheMeshExport) {

@@ -3,6 +3,7 @@
 // guard, determinism across CPU thread counts, and CPU/CUDA agreement.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -32,19 +33,7 @@ private:
     int mSaved;
 };
 
-// The grid's Kobayashi set-up on particles: spacing = dx, the same patch and seed.
-ParticleSetup particleSetup(const GridSetup& g) {
-    ParticleSetup s;
-    s.nx = g.nx;
-    s.ny = g.ny;
-    s.spacing = g.dx;
-    s.physics = g.physics;
-    s.thermal = g.thermal;
-    s.seeds = g.seeds;
-    s.orientation = g.orientation;
-    s.seed = g.seed;
-    return s;
-}
+ParticleSetup particleSetup(const GridSetup& g) { return particleSetupLike(g); }
 
 double particleSolidShare(const ParticleSolver& s) {
     const ParticleFields f = s.fields();
@@ -233,6 +222,58 @@ TEST_P(ParticleSolverTest, GuardGivesUpWithAMessage) {
     } catch (const rime::Error& e) {
         EXPECT_NE(std::string(e.what()).find("non-finite"), std::string::npos) << e.what();
     }
+}
+
+// A cold contact (scenes/dendrite/cold_edge.toml at a smaller size): the x_min side held below
+// melting, a frozen strip along it, Newton cooling toward a cold ambient. The particles hold
+// their contact row at the cold temperature and freeze inward from it as the grid does.
+TEST_P(ParticleSolverTest, ColdContactFreezesInwardLikeTheGrid) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    GridSetup g = reference::kobayashiSetup(4, 80);
+    g.ny = 60;
+    g.seeds.clear();
+    g.physics.noise = 0.02;
+    g.thermal.coolingRate = 1.0;
+    g.thermal.coldTemperature = -0.5;
+    g.thermal.xMin = Boundary::Cold;
+    g.coldSeedWidth = 0.06;
+    const ParticleSetup s = particleSetup(g);
+    GridSolver grid(GetParam(), g);
+    ParticleSolver parts(GetParam(), s);
+    const double x0 = -0.5 * g.nx * g.dx;
+    // How far the ice reaches from the cold side: the mean (its area over the side's length)
+    // and the furthest tip (the last column holding ice).
+    auto reach = [&](const PhaseImage& img) { return solidFraction(img) * g.nx * g.dx; };
+    auto tip = [&](const PhaseImage& img) {
+        int last = -1;
+        for (int j = 0; j < img.ny; ++j)
+            for (int i = 0; i < img.nx; ++i)
+                if (img.zeta[static_cast<size_t>(i) + static_cast<size_t>(img.nx) * j] > 0.5)
+                    last = std::max(last, i);
+        return (last + 1) * g.dx;
+    };
+    for (double t : {0.1, 0.2}) {
+        grid.advanceTo(t);
+        parts.advanceTo(t);
+        const PhaseImage ig = grid.phaseImage(), ip = parts.resample(g.nx, g.ny, g.dx);
+        const double rg = reach(ig), rp = reach(ip), tg = tip(ig), tp = tip(ip);
+        std::printf("  t=%.2f ice reaches %.4f m (grid) / %.4f m (particles), %+.1f%%; tips at "
+                    "%.2f / %.2f m\n", t, rg, rp, 100.0 * (rp / rg - 1.0), tg, tp);
+        EXPECT_GT(rg, 2.0 * g.coldSeedWidth) << "the grid's ice should grow from the strip";
+        EXPECT_NEAR(rp, rg, 0.15 * rg) << "t = " << t;
+        EXPECT_NEAR(tp, tg, 0.15 * tg) << "t = " << t;
+        EXPECT_LT(tp, g.nx * g.dx - 0.3) << "the ice should not have crossed the patch";
+    }
+    const ParticleFields f = parts.fields();
+    size_t contact = 0;
+    for (size_t k = 0; k < f.zeta.size(); ++k) {
+        // Set-up row 0 along x_min: lattice x = x0 + dx/2, jitter ±0.1 dx.
+        if (f.position[k].x < x0 + g.dx) {
+            EXPECT_EQ(f.T[k], g.thermal.coldTemperature) << "contact particle " << k;
+            ++contact;
+        }
+    }
+    EXPECT_EQ(contact, static_cast<size_t>(g.ny));
 }
 
 TEST(ParticleSolverCpu, BitIdenticalForOneAndTwoThreads) {

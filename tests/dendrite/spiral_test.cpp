@@ -11,6 +11,7 @@
 #include "dendrite/analysis.h"
 #include "dendrite/grid_solver.h"
 #include "dendrite/grid_stencil.h"
+#include "dendrite/particle_solver.h"
 #include "kobayashi.h"
 #include "support/devices.h"
 
@@ -42,22 +43,32 @@ double armTurn(const PhaseImage& img, double r1, double r2, int j) {
     return d;
 }
 
-class SpiralTest : public ::testing::TestWithParam<Device> {};
+enum class Solver { Grid, Particles };
 
-TEST_P(SpiralTest, LogSpiralFieldBendsTheArmsAlongIt) {
-    RIME_REQUIRE_DEVICE(GetParam());
+// Kobayashi's j = 6 crystal grown to kEndTime under a uniform or log-spiral θ_ori field; the
+// particles' ζ is resampled to the grid's cells.
+PhaseImage grow(Device device, Solver solver, bool spiral, double rate) {
+    GridSetup setup = reference::kobayashiSetup(6, kCells);
+    if (spiral) {
+        setup.orientation.kind = OrientationKind::SpiralLog;
+        setup.orientation.k = rate;
+    }
+    if (solver == Solver::Grid) {
+        GridSolver s(device, setup);
+        s.advanceTo(kEndTime);
+        return s.phaseImage();
+    }
+    ParticleSolver s(device, particleSetupLike(setup));
+    s.advanceTo(kEndTime);
+    return s.resample(setup.nx, setup.ny, setup.dx);
+}
+
+void expectArmsFollowTheSpiral(Device device, Solver solver) {
     const int j = 6;
     const double rate = 0.35;
     double turn[2] = {0, 0}, expected = 0;
     for (int spiral = 0; spiral < 2; ++spiral) {
-        GridSetup setup = reference::kobayashiSetup(j, kCells);
-        if (spiral) {
-            setup.orientation.kind = OrientationKind::SpiralLog;
-            setup.orientation.k = rate;
-        }
-        GridSolver solver(GetParam(), std::move(setup));
-        solver.advanceTo(kEndTime);
-        const PhaseImage img = solver.phaseImage();
+        const PhaseImage img = grow(device, solver, spiral != 0, rate);
         const FrontSpectrum s = frontSpectrum(img, 0.0, 0.0, 0.5 * kCells * img.dx);
         // Rings inside the crystal, clear of the seed and of the tips' rounding.
         const double r1 = 0.35 * s.tipRadius, r2 = 0.8 * s.tipRadius;
@@ -72,6 +83,20 @@ TEST_P(SpiralTest, LogSpiralFieldBendsTheArmsAlongIt) {
     EXPECT_LT(std::abs(turn[0]), 0.1 * expected);           // straight arms
     EXPECT_GT(turn[1], 0.6 * expected);                     // bent the spiral's way...
     EXPECT_LT(turn[1], 1.4 * expected);                     // ...by about its rate
+}
+
+class SpiralTest : public ::testing::TestWithParam<Device> {};
+
+TEST_P(SpiralTest, LogSpiralFieldBendsTheArmsAlongIt) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    expectArmsFollowTheSpiral(GetParam(), Solver::Grid);
+}
+
+// The same on the phase-map particles: θ_ori is stored in each particle's frame, so this also
+// checks that the prescribed plane-frame field reaches every particle correctly.
+TEST_P(SpiralTest, LogSpiralFieldBendsTheParticleArmsAlongIt) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    expectArmsFollowTheSpiral(GetParam(), Solver::Particles);
 }
 
 RIME_INSTANTIATE_DEVICES(SpiralTest);

@@ -9,10 +9,13 @@
 
 #include <chrono>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 
 #include "dendrite/analysis.h"
 #include "dendrite/grid_solver.h"
 #include "dendrite/grid_stencil.h"
+#include "dendrite/particle_solver.h"
 
 namespace rime::dendrite::table1 {
 
@@ -49,20 +52,31 @@ struct Metrics {
     int arms = 0;
 };
 
+// The same set on the phase-map particles (docs/dendrite-particles.md): one particle per grid
+// cell (jitter 0.1, h = 3 spacings), same physics, seeds, disorder and noise keys.
+inline ParticleSetup particleSetup(int cells = 96, uint64_t seed = 1) {
+    return particleSetupLike(setup(cells, seed));
+}
+
+inline PhaseImage imageOf(const GridSolver& s) { return s.phaseImage(); }
+inline PhaseImage imageOf(const ParticleSolver& s) {
+    return s.resample(s.setup().nx, s.setup().ny, s.setup().spacing);
+}
+
 // Grows until the tip reaches `radius` (checked every `check` s, up to `maxTime`): shapes are
 // compared at equal size, since branchiness and the spectrum change as a crystal grows.
-inline Metrics run(const GridSetup& s, double radius, const char* label = "",
-                   double check = 0.25, double maxTime = 40) {
+template <typename Solver, typename Setup>
+Metrics runSolver(const Setup& s, double radius, const char* label, double halfWidth,
+                  double check, double maxTime) {
     const auto t0 = std::chrono::steady_clock::now();
-    GridSolver solver(core::Device::Cpu, s);
-    const double half = 0.5 * s.nx * s.dx;
+    Solver solver(core::Device::Cpu, s);
     Metrics m;
     PhaseImage img;
     FrontSpectrum fs;
     do {
         solver.advanceTo(solver.time() + check);
-        img = solver.phaseImage();
-        fs = frontSpectrum(img, 0, 0, half);
+        img = imageOf(solver);
+        fs = frontSpectrum(img, 0, 0, halfWidth);
     } while (fs.tipRadius < radius && solver.time() < maxTime);
     m.time = solver.time();
     m.growthRate = radius / m.time;
@@ -72,13 +86,32 @@ inline Metrics run(const GridSetup& s, double radius, const char* label = "",
     m.arms = fs.armCount;
     const double secs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("  %-8s seed %llu: tip %.3f m at t = %.2f s (%.4f m/s), solid %.3f, "
+    std::printf("  %-10s seed %llu: tip %.3f m at t = %.2f s (%.4f m/s), solid %.3f, "
                 "branchiness %.2f, score %.3f, arms %d (%llu substeps x %d ori, %.1f s)\n",
                 label, static_cast<unsigned long long>(s.seed), fs.tipRadius, m.time,
                 m.growthRate, m.solid, m.branchiness, m.score, m.arms,
                 static_cast<unsigned long long>(solver.substeps()),
                 solver.orientationSubcycles(), secs);
     return m;
+}
+
+inline Metrics run(const GridSetup& s, double radius, const char* label = "",
+                   double check = 0.25, double maxTime = 40) {
+    return runSolver<GridSolver>(s, radius, label, 0.5 * s.nx * s.dx, check, maxTime);
+}
+
+inline Metrics run(const ParticleSetup& s, double radius, const char* label = "",
+                   double check = 0.25, double maxTime = 40) {
+    return runSolver<ParticleSolver>(s, radius, label, 0.5 * s.nx * s.spacing, check, maxTime);
+}
+
+// Table 1's variants: each changes one parameter from the base.
+inline void applyVariant(Physics& p, const std::string& variant) {
+    if (variant == "M_zeta 80") p.mZeta = 80;
+    else if (variant == "K 4.35") p.K = 4.35;
+    else if (variant == "a 0.0006") p.a = 0.0006;
+    else if (variant == "M_ori 2500") p.mOri = 2500;
+    else if (variant != "base") throw std::invalid_argument("unknown Table 1 variant " + variant);
 }
 
 }  // namespace rime::dendrite::table1

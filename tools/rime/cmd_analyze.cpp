@@ -115,6 +115,27 @@ dendrite::PhaseImage readPhase(const std::string& path, const io::MetaMap& meta)
     return img;
 }
 
+// The image the measurements saw, as a grid cache's `phase` grid with the source's metadata
+// (tools that read grid caches, e.g. tools/dendrite_png.py, then take particle caches too).
+void writeResampled(const std::string& dir, const std::string& source, const io::MetaMap& meta,
+                    const dendrite::PhaseImage& img) {
+    io::VdbFile file;
+    file.metadata = meta;
+    file.metadata["dendrite_solver"] = std::string("grid");
+    file.metadata["dendrite_resampled_from"] = source;
+    io::FloatGrid g;
+    g.name = "phase";
+    g.voxelSize = img.dx;
+    g.origin = {img.x0, img.y0, 0.0};
+    g.resize({0, 0, 0}, {img.nx, img.ny, 1}, 0.0f);
+    for (size_t c = 0; c < img.zeta.size(); ++c) g.values[c] = static_cast<float>(img.zeta[c]);
+    file.floatGrids.push_back(std::move(g));
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw IoError(dir + ": cannot create the directory: " + ec.message());
+    io::writeVdbFile((fs::path(dir) / fs::path(source).filename()).string(), file);
+}
+
 std::vector<std::string> cacheFiles(const std::string& cache) {
     std::vector<std::string> files;
     std::error_code ec;
@@ -152,11 +173,15 @@ Runner addAnalyzeCommand(CLI::App& root) {
         CommonOptions common;
         std::string cache;
         std::string json;
+        std::string resampled;
     };
     auto s = std::make_shared<State>();
     dd->add_option("cache", s->cache, "Directory of dendrite.####.vdb (or one file)")
         ->required();
     dd->add_option("--json", s->json, "JSON output (default CACHE/analysis.json)");
+    dd->add_option("--resampled", s->resampled,
+                   "Also write each frame's measured phase image (a particle cache resampled to "
+                   "the cells) as a grid VDB DIR/dendrite.####.vdb, laid out like a grid cache");
     addCommonOptions(*dd, s->common);
 
     return [s]() -> int {
@@ -175,6 +200,7 @@ Runner addAnalyzeCommand(CLI::App& root) {
             j = static_cast<int>(metaAs<int64_t>(meta, "dendrite_j", path));
             seeds = parseSeeds(metaAs<std::string>(meta, "dendrite_seeds", path));
             const dendrite::PhaseImage img = readPhase(path, meta);
+            if (!s->resampled.empty()) writeResampled(s->resampled, path, meta, img);
             m.solidFraction = dendrite::solidFraction(img);
             m.frontLength = dendrite::frontLength(img);
             m.branchiness = dendrite::branchiness(img);

@@ -139,23 +139,9 @@ io::FloatGrid gridOf(const char* name, const std::vector<double>& values, const 
 int runParticles(const scene::Scene& sc, const std::string& scenePath, const std::string& output,
                  core::Device device, const std::vector<int>& frames, double frameRate,
                  const GridSetup& g) {
-    dendrite::ParticleSetup p;
-    p.nx = g.nx;
-    p.ny = g.ny;
-    p.spacing = g.dx;
+    dendrite::ParticleSetup p = dendrite::particleSetupLike(g);
     p.jitter = sc.getFloat("dendrite.particle_jitter");
     p.supportFactor = sc.getFloat("dendrite.particle_support");
-    p.physics = g.physics;
-    p.thermal = g.thermal;
-    p.seeds = g.seeds;
-    p.orientation = g.orientation;
-    p.seed = g.seed;
-    p.safety = g.safety;
-    p.timeStep = g.timeStep;
-    p.guard = g.guard;
-    if (g.coldSeedWidth > 0)
-        throw InputError(sceneValueError(sc, "dendrite.temperature.cold_seed_width",
-                                         "not supported by the particle solver yet"));
     dendrite::ParticleSolver solver(device, p);
     core::logInfo("sim: dendrite particles ", solver.size(), " (", g.nx, " x ", g.ny,
                   " at spacing ", g.dx, " m), ", solver.pairCount(), " pairs, j = ", p.physics.j,
