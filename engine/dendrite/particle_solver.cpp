@@ -38,8 +38,10 @@ void validate(const ParticleSetup& s) {
     if (!(s.jitter >= 0 && s.jitter < 0.5)) fail("jitter must be in [0, 0.5)");
     if (!(s.supportFactor >= 2 && s.supportFactor <= 6)) fail("support factor must be in [2, 6]");
     validateModel(s.physics, s.safety, s.guardInterval, "dendrite particles");
-    if (s.orientation.kind == OrientationKind::Field)
-        fail("a per-cell orientation field is not supported on particles");
+    if (s.orientation.kind == OrientationKind::Field &&
+        s.orientation.field.size() != static_cast<size_t>(s.nx) * static_cast<size_t>(s.ny))
+        fail("the orientation field has " + std::to_string(s.orientation.field.size()) +
+             " values for " + std::to_string(s.nx) + " × " + std::to_string(s.ny) + " particles");
     if (static_cast<int64_t>(s.nx) * s.ny > 0xFFFFFFFFll) fail("too many particles");
 }
 
@@ -347,7 +349,11 @@ ParticleSolver::ParticleSolver(core::Device device, ParticleSetup setup)
             T[c] = th.coldTemperature;
             anyCold = true;
         }
-        double o = initial::prescribedOrientation(mSetup.orientation, domain, x, y);
+        // A per-cell field gives each particle its lattice cell's value: the jitter (< ½
+        // spacing) never moves a particle out of its cell.
+        double o = mSetup.orientation.kind == OrientationKind::Field
+                       ? mSetup.orientation.field[c]
+                       : initial::prescribedOrientation(mSetup.orientation, domain, x, y);
         if (!solid && mSetup.orientation.noise != 0)
             o += mSetup.orientation.noise * initial::orientationDisorder(mSetup.orientation, domain,
                                                                          mSetup.seed, x, y, c);

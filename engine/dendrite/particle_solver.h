@@ -52,8 +52,9 @@ struct ParticleSetup {
     Thermal thermal;
     std::vector<Seed> seeds;
     double coldSeedWidth = 0;  // solid strip this wide along every cold side (0: none)
-    // Uniform, SpiralLog, SpiralLinear (angles in the plane's frame), with per-particle or
-    // smooth (noiseScale) liquid disorder drawn as the grid draws it.
+    // Uniform, SpiralLog, SpiralLinear, or Field (nx*ny values, one per lattice cell), angles
+    // in the plane's frame, with per-particle or smooth (noiseScale) liquid disorder drawn as
+    // the grid draws it.
     OrientationSpec orientation;
     uint64_t seed = 0;
     double safety = 0.8;

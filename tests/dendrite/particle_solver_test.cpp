@@ -276,6 +276,30 @@ TEST_P(ParticleSolverTest, ColdContactFreezesInwardLikeTheGrid) {
     EXPECT_EQ(contact, static_cast<size_t>(g.ny));
 }
 
+// A prescribed per-cell θ_ori field reaches the particles: a field of one angle everywhere grows
+// exactly the crystal of the uniform spec with that angle (random frames, so the plane-frame
+// angle really is converted into each particle's frame), and a field of the wrong size is refused.
+TEST(ParticleSolverCpu, OrientationFieldIsReadPerLatticeCell) {
+    GridSetup g = reference::kobayashiSetup(6, 40);
+    ParticleSetup uniform = particleSetup(g);
+    uniform.randomFrames = true;
+    uniform.orientation.angle = 0.3;
+    ParticleSetup field = uniform;
+    field.orientation.kind = OrientationKind::Field;
+    field.orientation.angle = 0.0;  // only the field carries the angle
+    field.orientation.field.assign(static_cast<size_t>(g.nx) * g.ny, 0.3);
+    ParticleSolver a(Device::Cpu, uniform), b(Device::Cpu, field);
+    a.advanceTo(0.01);
+    b.advanceTo(0.01);
+    const ParticleFields fa = a.fields(), fb = b.fields();
+    ASSERT_EQ(fa.zeta.size(), fb.zeta.size());
+    EXPECT_EQ(0, std::memcmp(fa.zeta.data(), fb.zeta.data(), fa.zeta.size() * sizeof(double)));
+    EXPECT_EQ(0, std::memcmp(fa.orientation.data(), fb.orientation.data(),
+                             fa.orientation.size() * sizeof(double)));
+    field.orientation.field.pop_back();
+    EXPECT_THROW(ParticleSolver(Device::Cpu, field), rime::InputError);
+}
+
 TEST(ParticleSolverCpu, BitIdenticalForOneAndTwoThreads) {
     GridSetup g = reference::kobayashiSetup(5, 48);
     g.physics.mOri = 50.0;
