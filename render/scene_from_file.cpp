@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/frames.h"
 #include "io/exr_image.h"
 #include "render/affine.h"
 #include "render/glyphs.h"
@@ -109,9 +110,37 @@ Material materialOf(const scene::Table& m) {
     return Material::diffuse(spectrumOf(m.getVec3("albedo")));
 }
 
+// A mesh file name with a frame placeholder ('#' run, %d, %04d) is a per-frame sequence.
+bool isFrameSequence(const scene::Table& t) {
+    const std::string& file = t.getString("file");
+    if (file.find('#') == std::string::npos && file.find('%') == std::string::npos) return false;
+    try {
+        return core::FramePattern(file).hasPlaceholder();
+    } catch (const InputError& e) {
+        fail(t, "file", e.what());
+    }
+}
+
 }  // namespace
 
+bool sceneHasFrameSequences(const scene::Scene& sc) {
+    for (const scene::Table& t : sc.getTables("render.meshes"))
+        if (isFrameSequence(t)) return true;
+    return false;
+}
+
 SceneDesc sceneDescFromScene(const scene::Scene& sc) {
+    int frame = 1;
+    try {
+        const std::vector<int> frames = core::parseFrameRange(sc.getString("scene.frames"));
+        if (!frames.empty()) frame = frames.front();
+    } catch (const InputError&) {
+        // The frame range is reported where it is used (rime render); frame 1 here.
+    }
+    return sceneDescFromScene(sc, frame);
+}
+
+SceneDesc sceneDescFromScene(const scene::Scene& sc, int frame) {
     SceneDesc d;
     d.camera.position = sc.getVec3("camera.position");
     d.camera.lookAt = sc.getVec3("camera.look_at");
@@ -182,8 +211,11 @@ SceneDesc sceneDescFromScene(const scene::Scene& sc) {
     }
     for (const scene::Table& t : sc.getTables("render.meshes")) {
         LoadedMesh loaded;
+        const std::string file = isFrameSequence(t)
+                                     ? core::FramePattern(t.getString("file")).path(frame)
+                                     : t.getString("file");
         try {
-            loaded = loadMesh(resolveBeside(sc, t.getString("file")));
+            loaded = loadMesh(resolveBeside(sc, file));
         } catch (const IoError& e) {
             fail(t, "file", e.what());
         }

@@ -203,8 +203,9 @@ void declareRender(TableSchema& root) {
         "meshes", "Triangle meshes from files (OBJ, PLY, glTF via assimp), placed by "
                   "M = translate · rotate · scale. Per-vertex film thickness (nm) from the PLY "
                   "property \"thickness\" or the glTF attribute \"_THICKNESS\".");
-    me.addPath("file", "", "Mesh file. Relative paths: the working directory, then the scene "
-                           "file's directory.")
+    me.addPath("file", "", "Mesh file, or a per-frame sequence with a frame placeholder "
+                           "(film_surface.####.glb: each frame loads its own file). Relative "
+                           "paths: the working directory, then the scene file's directory.")
         .required();
     me.addString("material", "", "Name of a material in render.materials.").required();
     me.addVec3("emission", {0, 0, 0}, "Emitted radiance (both sides); > 0 makes an area light.")

@@ -74,11 +74,16 @@ Runner addRenderCommand(CLI::App& root) {
             throw InputError(sceneValueError(sc, "render.output", e.what()));
         }
 
-        // The geometry is static: one BVH serves every frame, and every frame uses the
-        // scene's seed (noise does not crawl across a static shot; Cycles' default too).
-        // Procedural attributes (thickness fields) follow the frame time f / frame_rate.
-        const render::SceneDesc desc = render::sceneDescFromScene(sc);
-        render::RenderScene scene(desc, sc.getString("render.embree_config"));
+        // Static geometry: one BVH serves every frame, and every frame uses the scene's seed
+        // (noise does not crawl across a static shot; Cycles' default too). Procedural
+        // attributes (thickness fields) follow the frame time f / frame_rate. A mesh sequence
+        // (render.meshes.file with a frame placeholder) rebuilds the scene for each frame.
+        const bool perFrameGeometry = render::sceneHasFrameSequences(sc);
+        const int firstFrame = frames.empty() ? 1 : frames.front();
+        render::SceneDesc desc = render::sceneDescFromScene(sc, firstFrame);
+        std::optional<render::RenderScene> scene;
+        scene.emplace(desc, sc.getString("render.embree_config"));
+        int builtFrame = firstFrame;
         const double frameRate = sc.getFloat("scene.frame_rate");
         render::RenderSettings settings = render::renderSettingsFromScene(sc);
         settings.threads = s->common.threads;
@@ -96,8 +101,13 @@ Runner addRenderCommand(CLI::App& root) {
                 continue;
             }
             interrupter.poll();
-            scene.setTime(frame / frameRate);
-            const render::RenderImage image = render::renderImage(scene, settings);
+            if (perFrameGeometry && frame != builtFrame) {
+                desc = render::sceneDescFromScene(sc, frame);
+                scene.emplace(desc, sc.getString("render.embree_config"));
+                builtFrame = frame;
+            }
+            scene->setTime(frame / frameRate);
+            const render::RenderImage image = render::renderImage(*scene, settings);
             io::MetaMap extra;
             extra["rime/frame"] = static_cast<int64_t>(frame);
             extra["rime/scene"] = s->scene;
