@@ -1,0 +1,55 @@
+// Film simulator throughput (`rime bench film`): wall time per simulated frame (1/30 s) and per
+// substep of the floating-bubble step (docs/film-dynamics.md) against the particle count, per
+// device. MELP's bubble proportions: E:L = 1200:20000 on a 5 cm sphere, 500 nm, Γ = 1e-7, with
+// a vertical temperature gradient so that the Marangoni solve has work to do. The L counts of
+// the issue: about 20k, 200k and 2M. One iteration = one frame from the state the previous one
+// left (the first frame, with the gas settling, runs before timing).
+#include <benchmark/benchmark.h>
+
+#include "bench_timing.h"
+#include "core/device.h"
+#include "film/film_solver.h"
+
+namespace {
+
+using rime::core::Device;
+using namespace rime::film;
+
+FilmSetup bubble(int64_t lCount) {
+    FilmSetup s;
+    s.lCount = lCount;
+    s.eCount = lCount * 3 / 50;  // 1200 E for 20000 L
+    s.params.temperatureGradient = rime::core::Vec3f{0.0f, 0.0f, -200.0f};  // K/m: warm base
+    return s;
+}
+
+void BM_FilmSolverFrame(benchmark::State& state, Device d) {
+    if (rime::bench::skipUnavailable(state, d)) return;
+    constexpr double kFrame = 1.0 / 30.0;
+    FilmSolver solver(d, bubble(state.range(0)));
+    solver.advanceTo(kFrame);  // warm-up frame
+    uint64_t substeps = 0;
+    int64_t frames = 0;
+    rime::bench::timeIterations(state, d, rime::bench::noPrepare, [&] {
+        const uint64_t before = solver.steps();
+        solver.advanceTo(solver.time() + kFrame);
+        substeps += solver.steps() - before;
+        ++frames;
+    });
+    state.counters["L"] = static_cast<double>(solver.lagrangian().size());
+    state.counters["E"] = static_cast<double>(solver.eulerian().size());
+    state.counters["substeps/frame"] = static_cast<double>(substeps) / static_cast<double>(frames);
+    state.SetItemsProcessed(static_cast<int64_t>(substeps) * solver.lagrangian().size());
+}
+
+// One iteration each on the CPU: 200k L already takes about two minutes per frame on 2 cores
+// (23 substeps of ~6 s); 2M L (~70 substeps of ~60 s, extrapolated) would take over an hour
+// and is left to the GPU.
+BENCHMARK_CAPTURE(BM_FilmSolverFrame, cpu, Device::Cpu)
+    ->ArgName("L")->Arg(20000)->Arg(200000)
+    ->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+BENCHMARK_CAPTURE(BM_FilmSolverFrame, cuda, Device::Cuda)
+    ->ArgName("L")->Arg(20000)->Arg(200000)->Arg(2000000)
+    ->Iterations(3)->UseManualTime()->Unit(benchmark::kSecond);
+
+}  // namespace

@@ -1,0 +1,44 @@
+// Compiled by nvcc in CUDA builds (every film/*.cpp is an XPU source).
+#include "film/apic_splat.h"
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "film/kernel.h"
+
+namespace rime::film {
+
+using core::Vec3d;
+using core::Vec3f;
+
+void splatMomentumApic(core::Device d, const ParticleSet& e, const ParticleSet& l, const Neighborhood& eToL,
+                       core::Span<const float> weightSums, core::Span<Vec3f> out) {
+    if (eToL.targetCount() != e.size() || out.size() != e.size() || weightSums.size() != l.size())
+        throw Error("splatMomentumApic: sizes do not match");
+    const NeighborView nb = eToL.view();
+    const float h = eToL.radius;
+    const Vec3f* xe = e.data<Attr::Position>();
+    const Vec3f* xl = l.data<Attr::Position>();
+    const Vec3f* vl = l.data<Attr::Velocity>();
+    const Vec3f* cx = l.data<Attr::AffineX>();
+    const Vec3f* cy = l.data<Attr::AffineY>();
+    const Vec3f* cz = l.data<Attr::AffineZ>();
+    const float* V = l.data<Attr::Volume>();
+    const float* S = weightSums.data();
+    Vec3f* o = out.data();
+    core::ParallelFor(d, e.size(), RIME_XPU_LAMBDA(int64_t i) {
+        Vec3d acc{};
+        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+            const uint32_t p = nb.indices[k];
+            // The same float expression as transferWeightSums, so p's weights sum to S_p.
+            const float w = QuinticKernel::w3(length(xl[p] - xe[i]), h);
+            if (w == 0.0f) continue;
+            const Vec3f dx = xe[i] - xl[p];
+            const Vec3f v = vl[p] + Vec3f{dot(cx[p], dx), dot(cy[p], dx), dot(cz[p], dx)};
+            const double f = static_cast<double>(w) / S[p] * V[p];
+            acc += Vec3d{f * v.x, f * v.y, f * v.z};
+        }
+        o[i] = {static_cast<float>(acc.x), static_cast<float>(acc.y), static_cast<float>(acc.z)};
+    });
+}
+
+}  // namespace rime::film

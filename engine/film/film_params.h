@@ -1,0 +1,83 @@
+// Physical and numerical parameters of the thin-film simulator (FilmSolver), SI units. Every
+// default is a physical value or a documented choice (docs/film-dynamics.md has the reasons at
+// more length). Scenes override them.
+#pragma once
+
+#include <cstdint>
+
+#include "core/vec.h"
+
+namespace rime::film {
+
+struct FilmParams {
+    // --- liquid and surfactant ---
+    double density = 1000.0;           // rho, kg/m^3 (water)
+    double gasConstant = 8.314462618;  // Rbar, J/(mol K)
+    // gamma0 of the EOS gamma = gamma0 - s Rbar T Gamma: pure water at 20 C (MELP's 0.07275).
+    double surfaceTension0 = 0.07275;  // N/m
+    // s, the Marangoni amplification. With Gamma0 = 1e-7 mol/m^2 (MELP's soap load) the EOS's
+    // thermal coefficient |d gamma/dT| = s Rbar Gamma0 equals pure water's 1.5e-4 N/(m K) at
+    // s = 1.5e-4 / (8.314 * 1e-7) = 180. It also puts gamma at 298 K near 0.028 N/m, the
+    // measured surface tension of soap solutions (0.025-0.035). MELP uses 1000.
+    double marangoniScale = 180.0;
+
+    // --- air ---
+    double ambientPressure = 101325.0;  // p_out, Pa
+    double airDensity = 1.204;          // kg/m^3 at 20 C
+    // Normal inertia per area = rho eta + airDensity * airAddedMassLength: the air the film
+    // pushes when it moves normally (potential flow; on a sphere's l = 2 mode inside plus
+    // outside give rho_air R (1/2 + 1/3) = 0.83 rho_air R, i.e. 0.04 m for R = 5 cm). It
+    // outweighs a 500 nm film 100:1 and sets the capillary-wave speed. Tangential motion does
+    // not drag potential flow along, so tangential inertia is the film's own rho eta.
+    double airAddedMassLength = 0.04;  // m
+    // Linear air drag per area on the velocity relative to the wind, kg/(m^2 s): the Stokes
+    // boundary-layer value rho_air sqrt(nu_air omega / 2) at omega ~ 100 rad/s (the shape
+    // modes of a 5 cm bubble).
+    double airDrag = 0.033;
+    core::Vec3f wind{0.0f, 0.0f, 0.0f};  // m/s
+    core::Vec3f gravity{0.0f, 0.0f, -9.81f};  // m/s^2
+    // Gravity on the normal motion. Off for closed bubbles (MELP): the enclosed air's weight and
+    // buoyancy are not modelled, and a whole bubble falling is camera work, not film motion.
+    // Tangentially gravity always acts (drainage).
+    bool gravityOnNormal = false;
+
+    // --- temperature: a prescribed ambient field the film relaxes to (MELP's Temperature()) ---
+    double ambientTemperature = 298.15;     // K at referencePoint
+    core::Vec3f temperatureGradient{};      // K/m
+    core::Vec3f referencePoint{};           // m
+    double temperatureRelaxationRate = 1.0;  // 1/s (MELP: heat_capacity_param = 1)
+
+    // --- thickness ---
+    // Relaxation of the Lagrangian L thickness toward the splatted thickness (E volume / E
+    // area) at L, 1/s (MELP's 0.2): ties eta_L to where the L particles actually are.
+    double thicknessRelaxationRate = 0.2;
+    double minThickness = 20e-9;    // m (MELP's clamp; black film below ~30 nm)
+    double maxThickness = 8000e-9;  // m (MELP's clamp)
+
+    // --- numerics ---
+    double supportFactor = 4.0;      // kernel support h = supportFactor * dx_E (MELP, [S])
+    double advectiveCfl = 1.0;       // dt <= cfl * dx_E / max |v|
+    // dt <= cfl * dx_E / sqrt(2 gamma / m_n). Measured on the 1200-E bubble (no guard, 40
+    // substeps): stable at 2 (and below), blown up at 3 (FilmSolverStudy), so 1 leaves 2x.
+    double capillaryCfl = 1.0;
+    double definitenessMargin = 0.5;  // keep dt^2 k1 X Gamma* <= margin (c0 < 0 in eq. (9))
+    double dilationLimit = 0.2;       // dt <= dilationLimit / max |div_s v|
+    double maxStep = 1.0 / 30.0;      // s
+    double normalSmoothing = 0.1;     // XSPH on E's normal velocity (MELP XSPH_V_Norm)
+    // E relaxation sweep: shift = -strength dx_E h T(grad n) / n (redistribute.h). Chosen, not
+    // tuned: with it the E areas' max/min stayed at 1.001 on the resting bubble and reached
+    // 1.13 after 95 substeps of the draining one (1.08 without redistribution by 35 substeps).
+    double redistributionStrength = 0.25;
+    double redistributionCap = 0.2;        // max E shift per step, in dx_E (MELP)
+    double solverTolerance = 1e-10;        // eq. (9), relative residual
+    int solverMaxIterations = 2000;
+
+    // --- stability guard ---
+    double maxSpeed = 20.0;  // m/s: twice the Culick speed of a 500 nm film
+    int maxReductions = 10;  // substep halvings before giving up
+
+    // k1 of eq. (9): kappa = dt * k1.
+    double marangoniStiffness() const { return 2.0 * gasConstant * marangoniScale / density; }
+};
+
+}  // namespace rime::film

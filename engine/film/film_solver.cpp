@@ -1,0 +1,658 @@
+// Compiled by nvcc in CUDA builds (every film/*.cpp is an XPU source). Kernels live in free
+// functions (nvcc allows no extended lambda in a constructor or a private member function).
+#include "film/film_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <vector>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "core/parallel.h"
+#include "film/apic_splat.h"
+#include "film/geometry.h"
+#include "film/kernel.h"
+#include "film/normal_forces.h"
+#include "film/operators.h"
+#include "film/projection.h"
+#include "film/redistribute.h"
+#include "film/sampling.h"
+#include "film/small_linalg.h"
+#include "film/tangential.h"
+#include "film/transfer.h"
+
+namespace rime::film {
+
+using core::Vec3d;
+using core::Vec3f;
+
+namespace film_solver_kernels {
+
+struct SumD {
+    RIME_XPU_INLINE double operator()(double a, double b) const { return a + b; }
+};
+// NaN-propagating maximum (a NaN speed must not hide behind a finite one).
+struct MaxD {
+    RIME_XPU_INLINE double operator()(double a, double b) const { return (a > b || a != a) ? a : b; }
+};
+
+RIME_XPU_INLINE double ambientTemperature(const FilmParams& p, const Vec3f& x) {
+    const Vec3f d = x - p.referencePoint;
+    return p.ambientTemperature + dot(p.temperatureGradient, d);
+}
+
+// Initial L amounts from the film's thickness and concentration and each particle's area.
+void initialiseL(core::Device d, ParticleSet& l, FilmParams p, double eta, double conc) {
+    const Vec3f* x = l.data<Attr::Position>();
+    const float* a = l.data<Attr::Area>();
+    float* V = l.data<Attr::Volume>();
+    float* S = l.data<Attr::Surfactant>();
+    float* h = l.data<Attr::Thickness>();
+    float* T = l.data<Attr::Temperature>();
+    core::ParallelFor(d, l.size(), RIME_XPU_LAMBDA(int64_t i) {
+        V[i] = static_cast<float>(eta * a[i]);
+        S[i] = static_cast<float>(conc * a[i]);
+        h[i] = static_cast<float>(eta);
+        T[i] = static_cast<float>(ambientTemperature(p, x[i]));
+    });
+}
+
+// E's fields from the transfers: the velocity = its normal part (E's own state) + the
+// tangential part of the splatted momentum / splatted volume (both with the same weights, so
+// the ratio is right at open edges too); splatThickness = splatted volume / E area.
+void finishSplat(core::Device d, ParticleSet& e, const float* V, const Vec3f* mom, float* splatThickness) {
+    const Vec3f* N = e.data<Attr::Normal>();
+    const float* A = e.data<Attr::Area>();
+    Vec3f* v = e.data<Attr::Velocity>();
+    core::ParallelFor(d, e.size(), RIME_XPU_LAMBDA(int64_t i) {
+        splatThickness[i] = V[i] / A[i];
+        const Vec3f n = N[i];
+        Vec3f u = V[i] > 0.0f ? mom[i] * (1.0f / V[i]) : Vec3f{};
+        u -= n * dot(u, n);
+        v[i] = n * dot(v[i], n) + u;
+    });
+}
+
+// Gamma on L: surfactant / area, with L's area = volume / thickness.
+void lConcentration(core::Device d, const ParticleSet& l, float* out) {
+    const float* S = l.data<Attr::Surfactant>();
+    const float* V = l.data<Attr::Volume>();
+    const float* eta = l.data<Attr::Thickness>();
+    core::ParallelFor(d, l.size(), RIME_XPU_LAMBDA(int64_t i) { out[i] = S[i] * eta[i] / V[i]; });
+}
+
+void composeVelocity(core::Device d, ParticleSet& e, const float* vn, const Vec3f* ut) {
+    const Vec3f* N = e.data<Attr::Normal>();
+    Vec3f* v = e.data<Attr::Velocity>();
+    core::ParallelFor(d, e.size(), RIME_XPU_LAMBDA(int64_t i) { v[i] = N[i] * vn[i] + ut[i]; });
+}
+
+// Eq. (3) on L, d eta/dt = -eta div_s v with div_s v = t1.C t1 + t2.C t2 (the APIC matrix is
+// the fitted velocity gradient in L's tangent plane, so its trace there is the full surface
+// divergence, normal motion included), implicit: eta /= 1 + dt div. Then MELP's relaxation
+// toward E's thickness at L (Shepard over L's E neighbours) and the temperature relaxation.
+// Returns max |div_s v|.
+double updateLScalars(core::Device d, ParticleSet& l, const ParticleSet& e, const float* etaE,
+                      const Neighborhood& lToE, FilmParams p, double dt) {
+    const NeighborView nb = lToE.view();
+    const float h = lToE.radius;
+    const Vec3f* xl = l.data<Attr::Position>();
+    const Vec3f* nl = l.data<Attr::Normal>();
+    const Vec3f* cx = l.data<Attr::AffineX>();
+    const Vec3f* cy = l.data<Attr::AffineY>();
+    const Vec3f* cz = l.data<Attr::AffineZ>();
+    float* eta = l.data<Attr::Thickness>();
+    float* T = l.data<Attr::Temperature>();
+    const Vec3f* xe = e.data<Attr::Position>();
+    const double relax = 1.0 - exp(-p.thicknessRelaxationRate * dt);
+    const double tRelax = 1.0 - exp(-p.temperatureRelaxationRate * dt);
+    return core::Reduce(
+        d, l.size(), 0.0,
+        RIME_XPU_LAMBDA(int64_t i)->double {
+            Vec3f t1, t2;
+            orthonormalBasis(nl[i], &t1, &t2);
+            const Vec3f ct1{dot(cx[i], t1), dot(cy[i], t1), dot(cz[i], t1)};
+            const Vec3f ct2{dot(cx[i], t2), dot(cy[i], t2), dot(cz[i], t2)};
+            const double div = dot(t1, ct1) + dot(t2, ct2);
+            double sw = 0.0, se = 0.0;
+            for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+                const uint32_t j = nb.indices[k];
+                const double w = QuinticKernel::w3(length(xl[i] - xe[j]), h);
+                sw += w;
+                se += w * etaE[j];
+            }
+            double next = eta[i] / (1.0 + dt * div);
+            if (sw > 0.0) next += relax * (se / sw - next);
+            eta[i] = static_cast<float>(next);
+            const double target = ambientTemperature(p, xl[i]);
+            T[i] = static_cast<float>(T[i] + tRelax * (target - T[i]));
+            return fabs(div);
+        },
+        MaxD{});
+}
+
+// E moves with its normal velocity plus the tangential part of `drift` (the film's mean
+// velocity for a free bubble, else 0).
+void advectE(core::Device d, ParticleSet& e, const float* vn, Vec3f drift, double dt) {
+    Vec3f* x = e.data<Attr::Position>();
+    const Vec3f* N = e.data<Attr::Normal>();
+    const float fdt = static_cast<float>(dt);
+    core::ParallelFor(d, e.size(), RIME_XPU_LAMBDA(int64_t i) {
+        const Vec3f n = N[i];
+        x[i] += (n * vn[i] + drift - n * dot(drift, n)) * fdt;
+    });
+}
+
+double sumFloat(core::Device d, const float* a, int64_t n) {
+    return core::Reduce(d, n, 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return a[i]; }, SumD{});
+}
+
+// The area-weighted mean of E's velocity (double, fixed order).
+Vec3f meanVelocity(core::Device d, const ParticleSet& e) {
+    const float* A = e.data<Attr::Area>();
+    const Vec3f* v = e.data<Attr::Velocity>();
+    double m[3], sa = sumFloat(d, A, e.size());
+    for (int k = 0; k < 3; ++k)
+        m[k] = core::Reduce(
+            d, e.size(), 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return static_cast<double>(A[i]) * v[i][k]; },
+            SumD{});
+    return {static_cast<float>(m[0] / sa), static_cast<float>(m[1] / sa), static_cast<float>(m[2] / sa)};
+}
+
+void advectL(core::Device d, ParticleSet& l, double dt) {
+    Vec3f* x = l.data<Attr::Position>();
+    const Vec3f* v = l.data<Attr::Velocity>();
+    const float fdt = static_cast<float>(dt);
+    core::ParallelFor(d, l.size(), RIME_XPU_LAMBDA(int64_t i) { x[i] += v[i] * fdt; });
+}
+
+// L area = volume / thickness: the area its liquid covers (pscale for caches).
+void lAreas(core::Device d, ParticleSet& l) {
+    const float* V = l.data<Attr::Volume>();
+    const float* eta = l.data<Attr::Thickness>();
+    float* A = l.data<Attr::Area>();
+    core::ParallelFor(d, l.size(), RIME_XPU_LAMBDA(int64_t i) { A[i] = V[i] / eta[i]; });
+}
+
+
+double maxSpeed(core::Device d, const Vec3f* v, int64_t n) {
+    return core::Reduce(
+        d, n, 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return length(v[i]); }, MaxD{});
+}
+
+double maxCapillarySpeed(core::Device d, const ParticleSet& e, const float* conc, FilmParams p) {
+    const float* eta = e.data<Attr::Thickness>();
+    const float* T = e.data<Attr::Temperature>();
+    const double sR = p.marangoniScale * p.gasConstant, air = p.airDensity * p.airAddedMassLength;
+    return core::Reduce(
+        d, e.size(), 0.0,
+        RIME_XPU_LAMBDA(int64_t i)->double {
+            const double g = surfaceTension(p.surfaceTension0, sR, T[i], conc[i]);
+            const double m = p.density * eta[i] + air;
+            return g > 0.0 && m > 0.0 ? sqrt(2.0 * g / m) : 0.0;
+        },
+        MaxD{});
+}
+
+// The lowest E index whose EOS surface tension is not positive (too hot or too much surfactant
+// for gamma0 - s Rbar T Gamma), or -1.
+int64_t firstNonPositiveTension(core::Device d, const ParticleSet& e, const float* conc, FilmParams p) {
+    const float* T = e.data<Attr::Temperature>();
+    const double sR = p.marangoniScale * p.gasConstant;
+    const int64_t none = e.size();
+    const int64_t first = core::Reduce(
+        d, e.size(), none,
+        RIME_XPU_LAMBDA(int64_t i)->int64_t {
+            return surfaceTension(p.surfaceTension0, sR, T[i], conc[i]) > 0.0 ? none : i;
+        },
+        RIME_XPU_LAMBDA(int64_t a, int64_t b)->int64_t { return a < b ? a : b; });
+    return first == none ? -1 : first;
+}
+
+// Area-weighted sums of gamma and H over E.
+void surfaceMeans(core::Device d, const ParticleSet& e, const float* conc, FilmParams p, double* gammaSum,
+                  double* hSum) {
+    const float* A = e.data<Attr::Area>();
+    const float* T = e.data<Attr::Temperature>();
+    const float* H = e.data<Attr::MeanCurvature>();
+    const double sR = p.marangoniScale * p.gasConstant, g0 = p.surfaceTension0;
+    *gammaSum = core::Reduce(
+        d, e.size(), 0.0,
+        RIME_XPU_LAMBDA(int64_t i)->double { return A[i] * surfaceTension(g0, sR, T[i], conc[i]); }, SumD{});
+    *hSum = core::Reduce(
+        d, e.size(), 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return static_cast<double>(A[i]) * H[i]; },
+        SumD{});
+}
+
+// Zeroes v[i] where pinned[i].
+void pinFloat(core::Device d, int64_t n, const uint8_t* pinned, float* v) {
+    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+        if (pinned[i]) v[i] = 0.0f;
+    });
+}
+void pinVec(core::Device d, int64_t n, const uint8_t* pinned, Vec3f* v) {
+    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+        if (pinned[i]) v[i] = Vec3f{};
+    });
+}
+
+}  // namespace film_solver_kernels
+
+namespace {
+
+// A cylinder of radius R between z = c.z -+ d: rows of equal z from ring to ring, alternate rows
+// turned by half a step (a near-hexagonal lattice), outward radial normals. Returns the row
+// spacing.
+double sampleTube(ParticleSet& set, int64_t n, double R, double d, Vec3f c) {
+    const double dx = std::sqrt(2.0 * M_PI * R * 2.0 * d / static_cast<double>(n));
+    const int64_t nTheta = std::max<int64_t>(8, std::llround(2.0 * M_PI * R / dx));
+    const int64_t nz = std::max<int64_t>(3, std::llround(2.0 * d / dx) + 1);
+    const int64_t count = nTheta * nz;
+    std::vector<Vec3f> P(static_cast<size_t>(count)), N(P.size());
+    std::vector<int64_t> id(P.size());
+    for (int64_t k = 0; k < nz; ++k) {
+        const double z = -d + 2.0 * d * static_cast<double>(k) / static_cast<double>(nz - 1);
+        for (int64_t j = 0; j < nTheta; ++j) {
+            const double t = 2.0 * M_PI * (static_cast<double>(j) + 0.5 * static_cast<double>(k % 2)) /
+                             static_cast<double>(nTheta);
+            const size_t i = static_cast<size_t>(k * nTheta + j);
+            N[i] = {static_cast<float>(std::cos(t)), static_cast<float>(std::sin(t)), 0.0f};
+            P[i] = c + Vec3f{static_cast<float>(R * std::cos(t)), static_cast<float>(R * std::sin(t)),
+                             static_cast<float>(z)};
+            id[i] = static_cast<int64_t>(i);
+        }
+    }
+    set.resize(count);
+    set.zero();
+    set.buffer<Attr::Position>().copyFromHost(P);
+    set.buffer<Attr::Normal>().copyFromHost(N);
+    set.buffer<Attr::Id>().copyFromHost(id);
+    return 2.0 * d / static_cast<double>(nz - 1);
+}
+
+// A hemisphere of radius R on the plane z = c.z: a foot ring of points at z = c.z spaced like
+// the rest, and the upper half of a Fibonacci sphere above half a spacing. Outward normals.
+// Returns the spacing.
+double sampleDome(ParticleSet& set, int64_t n, double R, Vec3f c) {
+    const double dx = std::sqrt(2.0 * M_PI * R * R / static_cast<double>(n));
+    const int64_t nRing = std::max<int64_t>(8, std::llround(2.0 * M_PI * R / dx));
+    const int64_t nSphere = 2 * std::max<int64_t>(n - nRing, 8);
+    const double golden = M_PI * (3.0 - std::sqrt(5.0)), zMin = 0.5 * dx / R;
+    std::vector<Vec3f> P, N;
+    for (int64_t j = 0; j < nRing; ++j) {
+        const double t = 2.0 * M_PI * static_cast<double>(j) / static_cast<double>(nRing);
+        N.push_back({static_cast<float>(std::cos(t)), static_cast<float>(std::sin(t)), 0.0f});
+        P.push_back(c + N.back() * static_cast<float>(R));
+    }
+    for (int64_t k = 0; k < nSphere; ++k) {
+        const double z = 1.0 - (2.0 * static_cast<double>(k) + 1.0) / static_cast<double>(nSphere);
+        if (z < zMin) break;
+        const double s = std::sqrt(std::max(0.0, 1.0 - z * z)), phi = golden * static_cast<double>(k);
+        N.push_back({static_cast<float>(s * std::cos(phi)), static_cast<float>(s * std::sin(phi)),
+                     static_cast<float>(z)});
+        P.push_back(c + N.back() * static_cast<float>(R));
+    }
+    std::vector<int64_t> id(P.size());
+    for (size_t i = 0; i < id.size(); ++i) id[i] = static_cast<int64_t>(i);
+    set.resize(static_cast<int64_t>(P.size()));
+    set.zero();
+    set.buffer<Attr::Position>().copyFromHost(P);
+    set.buffer<Attr::Normal>().copyFromHost(N);
+    set.buffer<Attr::Id>().copyFromHost(id);
+    return dx;
+}
+
+// 1 where z - c.z < margin (on the foot, or near it).
+core::Buffer<uint8_t> footMask(const ParticleSet& set, Vec3f c, double margin) {
+    const std::vector<Vec3f> P = set.buffer<Attr::Position>().toHost();
+    std::vector<uint8_t> m(P.size());
+    for (size_t i = 0; i < P.size(); ++i) m[i] = P[i].z - c.z < margin ? 1 : 0;
+    return core::Buffer<uint8_t>::fromHost(set.device(), m);
+}
+
+// 1 where |z - c.z| > d - margin (on a ring, or near one).
+core::Buffer<uint8_t> ringMask(const ParticleSet& set, Vec3f c, double d, double margin) {
+    const std::vector<Vec3f> P = set.buffer<Attr::Position>().toHost();
+    std::vector<uint8_t> m(P.size());
+    for (size_t i = 0; i < P.size(); ++i) m[i] = std::abs(P[i].z - c.z) > d - margin ? 1 : 0;
+    return core::Buffer<uint8_t>::fromHost(set.device(), m);
+}
+
+// The guard cuts a forced substep above this multiple of the stability limit, and rejects a
+// substep in which a particle moved more than kGuardDisplacement dx_E (L would leave E's
+// neighbourhoods; the advective limit allows advectiveCfl = 1 dx_E).
+constexpr double kGuardStepFactor = 2.0;
+constexpr double kGuardDisplacement = 2.0;
+
+void validate(const FilmSetup& s) {
+    auto fail = [](const std::string& what) { throw InputError("film: " + what); };
+    if (s.eCount < 50 || s.lCount < s.eCount) fail("need at least 50 E particles and no fewer L than E");
+    if (s.lCount > 0xFFFFFFFFll) fail("too many L particles");
+    if (!(s.thickness > 0) || !(s.concentration >= 0)) fail("thickness must be > 0 and concentration >= 0");
+    if (s.shape == FilmSolverShape::Sphere && !(s.radius > 0)) fail("radius must be positive");
+    if (s.shape == FilmSolverShape::Ellipsoid && !(s.semiAxes.x > 0 && s.semiAxes.y > 0 && s.semiAxes.z > 0))
+        fail("semi-axes must be positive");
+    if (!(s.timeStep >= 0)) fail("time step must be >= 0");
+    if (s.shape == FilmSolverShape::Tube && (s.closed || !(s.radius > 0) || !(s.halfHeight > 0)))
+        fail("a tube is open (closed = false) with positive radius and half height");
+    const FilmParams& p = s.params;
+    if (!(p.density > 0) || !(p.surfaceTension0 > 0) || !(p.supportFactor >= 2))
+        fail("density and surface tension must be positive, support factor >= 2");
+    if (!(p.minThickness > 0 && p.maxThickness > p.minThickness)) fail("thickness bounds are inverted");
+}
+
+}  // namespace
+
+FilmSolver::FilmSolver(core::Device device, FilmSetup setup)
+    : mDevice(device), mSetup(std::move(setup)), mP(mSetup.params), mE(SetKind::E, device),
+      mL(SetKind::L, device), mEGrid(device), mLGrid(device), mESave(SetKind::E, device),
+      mLSave(SetKind::L, device) {
+    validate(mSetup);
+    const FilmSetup& s = mSetup;
+    // Both sets on the same analytic surface with exact normals; areas from the density.
+    double meanRadius = s.radius;
+    double eRow = 0, lRow = 0;
+    if (s.shape == FilmSolverShape::Dome) {
+        eRow = sampleDome(mE, s.eCount, s.radius, s.center);
+        lRow = sampleDome(mL, s.lCount, s.radius, s.center);
+        meanRadius = s.radius / std::sqrt(2.0);  // 4 pi r^2 = the dome's area
+    } else if (s.shape == FilmSolverShape::Tube) {
+        eRow = sampleTube(mE, s.eCount, s.radius, s.halfHeight, s.center);
+        lRow = sampleTube(mL, s.lCount, s.radius, s.halfHeight, s.center);
+        meanRadius = std::sqrt(s.radius * s.halfHeight);  // 4 pi r^2 = the tube's area
+    } else if (s.shape == FilmSolverShape::Sphere) {
+        sampleFibonacciSphere(mE, s.eCount, s.radius, s.center);
+        sampleFibonacciSphere(mL, s.lCount, s.radius, s.center);
+    } else {
+        sampleFibonacciEllipsoid(mE, s.eCount, s.semiAxes);
+        sampleFibonacciEllipsoid(mL, s.lCount, s.semiAxes);
+        meanRadius = std::cbrt(double(s.semiAxes.x) * s.semiAxes.y * s.semiAxes.z);
+        if (s.center != Vec3f{}) throw InputError("film: an ellipsoid is centred on the origin");
+    }
+    mSpacing = std::sqrt(4.0 * M_PI * meanRadius * meanRadius / static_cast<double>(mE.size()));
+    mH = mP.supportFactor * mSpacing;
+    const double lSpacing = std::sqrt(4.0 * M_PI * meanRadius * meanRadius / static_cast<double>(mL.size()));
+    {
+        // L areas once, from L's own density (radius 4 dx_L); afterwards area = volume / eta.
+        spatial::HashGrid grid(device);
+        const float hl = static_cast<float>(4.0 * lSpacing);
+        grid.build(mL.span<Attr::Position>(), hl);
+        const Neighborhood self = findNeighbors(grid, mL.span<Attr::Position>(), hl);
+        computeAreas(device, mL.span<Attr::Position>(), mL.span<Attr::Normal>(), self, mL.span<Attr::Area>());
+    }
+    film_solver_kernels::initialiseL(device, mL, mP, s.thickness, s.concentration);
+    const int64_t ne = mE.size();
+    if (s.shape == FilmSolverShape::Tube) {
+        mEPinned = ringMask(mE, s.center, s.halfHeight, 0.25 * eRow);
+        mLPinned = ringMask(mL, s.center, s.halfHeight, 0.25 * lRow);
+        mEFrozen = ringMask(mE, s.center, s.halfHeight, mH);
+    } else if (s.shape == FilmSolverShape::Dome) {
+        mEPinned = footMask(mE, s.center, 0.25 * eRow);
+        mLPinned = footMask(mL, s.center, 0.25 * lRow);
+        mEFrozen = footMask(mE, s.center, mH);
+        mVolumeAboutCenter = true;
+    }
+    mWeightSums = core::Buffer<float>(device, mL.size());
+    mEVolume = core::Buffer<float>(device, ne);
+    mESplatThickness = core::Buffer<float>(device, ne);
+    mEConcentration = core::Buffer<float>(device, ne);
+    mGammaSolved = core::Buffer<double>(device, ne);
+    mVn = core::Buffer<float>(device, ne);
+    mVnSmooth = core::Buffer<float>(device, ne);
+    mInvMass = core::Buffer<float>(device, ne);
+    mUt = core::Buffer<Vec3f>(device, ne);
+    mScratch = core::Buffer<Vec3f>(device, ne);
+    updateSurface();
+    const int64_t bad = film_solver_kernels::firstNonPositiveTension(device, mE, mEConcentration.data(), mP);
+    if (bad >= 0) {
+        std::ostringstream m;
+        m << "film: the surface tension gamma0 - s Rbar T Gamma is not positive at the start (E particle id "
+          << bad << "): lower the temperature (" << mP.ambientTemperature << " K at the reference point), the "
+          << "concentration (" << s.concentration << " mol/m^2) or marangoniScale (" << mP.marangoniScale << ")";
+        throw InputError(m.str());
+    }
+    if (s.closed) {
+        mGasVolume = enclosedVolume(device, mE.span<Attr::Position>(), mE.span<Attr::Normal>(),
+                                    mE.span<Attr::Area>(), mVolumeAboutCenter ? &s.center : nullptr);
+        double excess = s.initialExcessPressure;
+        if (std::isnan(excess)) {
+            const FilmDiagnostics d = diagnostics();
+            const double rEq = std::cbrt(3.0 * mGasVolume * (mVolumeAboutCenter ? 2.0 : 1.0) / (4.0 * M_PI));
+            excess = 4.0 * d.meanSurfaceTension / rEq;
+        }
+        mGasConstant = (mP.ambientPressure + excess) * mGasVolume;
+    }
+}
+
+void FilmSolver::updateSurface() {
+    const core::Device d = mDevice;
+    const float h = static_cast<float>(mH);
+    mEGrid.build(mE.span<Attr::Position>(), h);
+    mESelf = findNeighbors(mEGrid, mE.span<Attr::Position>(), h);
+    updateGeometry(mE, mESelf);
+    mLGrid.build(mL.span<Attr::Position>(), h);
+    mLToE = findNeighbors(mEGrid, mL.span<Attr::Position>(), h);
+    mEToL = findNeighbors(mLGrid, mE.span<Attr::Position>(), h);
+    transferWeightSums(d, mL.span<Attr::Position>(), mE.span<Attr::Position>(), mLToE, mWeightSums.span());
+    splatConservative(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL, mWeightSums.span(),
+                      mL.span<Attr::Volume>(), mEVolume.span());
+    splatMomentumApic(d, mE, mL, mEToL, mWeightSums.span(), mScratch.span());
+    film_solver_kernels::finishSplat(d, mE, mEVolume.data(), mScratch.data(), mESplatThickness.data());
+    // Concentrations on E are Shepard averages of L's (exact for constants also at open edges,
+    // where the density areas and the normalised splat disagree; docs/film-dynamics.md).
+    core::Buffer<float> conc(d, mL.size());
+    film_solver_kernels::lConcentration(d, mL, conc.data());
+    interpolateShepard(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL, conc.span(),
+                       static_cast<float>(mSetup.concentration), mEConcentration.span());
+    interpolateShepard(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL,
+                       mL.span<Attr::Thickness>(), 0.0f, mE.span<Attr::Thickness>());
+    interpolateShepard(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL,
+                       mL.span<Attr::Temperature>(), static_cast<float>(mP.ambientTemperature),
+                       mE.span<Attr::Temperature>());
+    film_solver_kernels::lAreas(d, mL);
+}
+
+void FilmSolver::substep(double dt) {
+    const core::Device d = mDevice;
+    const int64_t ne = mE.size();
+    // 1. Normal dynamics on E.
+    NormalFields nf{mE.span<Attr::Position>(),  mE.span<Attr::Normal>(),      mE.span<Attr::Velocity>(),
+                    mE.span<Attr::Area>(),      mE.span<Attr::MeanCurvature>(), mE.span<Attr::Thickness>(),
+                    mE.span<Attr::Temperature>(), mEConcentration.span()};
+    normalForces(d, nf, mP, dt, mVn.span(), mInvMass.span());
+    if (mSetup.closed)
+        applyGasPressure(d, mE.span<Attr::Area>(), mInvMass.span(), mGasConstant / mGasVolume, mGasVolume, mP,
+                         dt, mVn.span());
+    smoothNormalVelocity(d, nf, mESelf, static_cast<float>(mP.normalSmoothing), mVn.span(), mVnSmooth.span());
+    const bool pins = mEPinned.size() == ne;
+    if (pins) film_solver_kernels::pinFloat(d, ne, mEPinned.data(), mVnSmooth.data());
+    // 2. Tangential dynamics: eq. (9), then eq. (1).
+    const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
+                              mE.span<Attr::Velocity>()};
+    mLastSolve = tangentialStep(d, selfContext(mE, mESelf), tf, mP, dt, mGammaSolved, mUt.span());
+    if (pins) film_solver_kernels::pinVec(d, ne, mEPinned.data(), mUt.data());
+    film_solver_kernels::composeVelocity(d, mE, mVnSmooth.data(), mUt.data());
+    // 3. E -> L, and L's thickness and temperature.
+    gatherApic(d, mE, mL, mLToE);
+    if (pins) {
+        const int64_t nl = mL.size();
+        const uint8_t* pin = mLPinned.data();
+        film_solver_kernels::pinVec(d, nl, pin, mL.data<Attr::Velocity>());
+        film_solver_kernels::pinVec(d, nl, pin, mL.data<Attr::AffineX>());
+        film_solver_kernels::pinVec(d, nl, pin, mL.data<Attr::AffineY>());
+        film_solver_kernels::pinVec(d, nl, pin, mL.data<Attr::AffineZ>());
+    }
+    mMaxDilation = film_solver_kernels::updateLScalars(d, mL, mE, mESplatThickness.data(), mLToE, mP, dt);
+    // 4. Advect, project L onto E's surface, redistribute E.
+    if (mSetup.closed) mGasVolume += dt * volumeFlux(d, mE.span<Attr::Area>(), mVnSmooth.span());
+    // A free bubble's E also follow its mean (drift) velocity tangentially: with the normal
+    // motion alone they slide to the lee side of a drifting bubble (docs/film-dynamics.md).
+    const Vec3f drift = pins ? Vec3f{} : film_solver_kernels::meanVelocity(d, mE);
+    film_solver_kernels::advectE(d, mE, mVnSmooth.data(), drift, dt);
+    film_solver_kernels::advectL(d, mL, dt);
+    projectOntoSurface(d, mL.span<Attr::Position>(), mL.span<Attr::Normal>(), mE.span<Attr::Position>(), mLToE,
+                       mLPinned.span());
+    redistributeSurfacePoints(d, mE.span<Attr::Position>(), mE.span<Attr::Normal>(), mESelf,
+                              static_cast<float>(mSpacing), static_cast<float>(mP.redistributionStrength),
+                              static_cast<float>(mP.redistributionCap), mEFrozen.span(), mScratch.span());
+    std::swap(mE.buffer<Attr::Position>(), mScratch);
+    // 5. Geometry and L -> E of the new state.
+    updateSurface();
+    mLastDt = dt;
+}
+
+StepLimits FilmSolver::limits() const {
+    StepInputs in;
+    in.spacing = mSpacing;
+    in.maxSpeed = std::max(film_solver_kernels::maxSpeed(mDevice, mE.data<Attr::Velocity>(), mE.size()),
+                           film_solver_kernels::maxSpeed(mDevice, mL.data<Attr::Velocity>(), mL.size()));
+    in.capillarySpeed = film_solver_kernels::maxCapillarySpeed(mDevice, mE, mEConcentration.data(), mP);
+    const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
+                              mE.span<Attr::Velocity>()};
+    in.definitenessRate = definitenessRate(mDevice, selfContext(mE, mESelf), tf, mP);
+    in.maxDilation = mMaxDilation;
+    return stepLimits(mP, in);
+}
+
+void FilmSolver::saveState() {
+    mESave = mE.to(mDevice);
+    mLSave = mL.to(mDevice);
+    mGasVolumeSave = mGasVolume;
+    mMaxDilationSave = mMaxDilation;
+}
+
+void FilmSolver::restoreState() {
+    mE = mESave.to(mDevice);
+    mL = mLSave.to(mDevice);
+    mGasVolume = mGasVolumeSave;
+    mMaxDilation = mMaxDilationSave;
+    updateSurface();
+}
+
+std::string FilmSolver::guardMessage(const GuardFinding& f, bool onE, double dt) const {
+    const ParticleSet& set = onE ? mE : mL;
+    int64_t id = f.index;
+    core::deviceCopy(&id, core::Device::Cpu, set.data<Attr::Id>() + f.index, mDevice, sizeof(id));
+    std::ostringstream m;
+    m << "film: step " << mStep << " (t = " << mTime << " s, substep " << dt << " s): " << (onE ? "E" : "L")
+      << " particle id " << id << ": ";
+    if (f.quantity == "thickness")
+        m << "thickness " << f.value << " m outside [" << mP.minThickness << ", " << mP.maxThickness << "] m";
+    else if (f.quantity == "speed")
+        m << "speed " << f.value << " m/s above the limit " << mP.maxSpeed << " m/s";
+    else if (f.quantity == "surface tension")
+        m << "surface tension gamma0 - s Rbar T Gamma <= 0 (too hot or too much surfactant for "
+             "marangoniScale "
+          << mP.marangoniScale << ")";
+    else if (f.quantity == "E neighbours")
+        m << "no E particle within " << mH << " m (it left the surface)";
+    else
+        m << f.quantity << " is not finite";
+    return m.str();
+}
+
+void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) {
+    if (target < mTime) throw Error("film: cannot step back in time");
+    int failuresInARow = 0;
+    auto reduce = [&](const std::string& failure) {
+        ++mReductions;
+        if (++failuresInARow > mP.maxReductions)
+            throw Error(failure + "; the guard cut the substep " + std::to_string(mP.maxReductions) +
+                        " times and it still fails");
+        mDtScale *= 0.5;
+        core::logWarning(failure, "; substep halved");
+    };
+    while (mTime < target) {
+        const double remaining = target - mTime;
+        const double limit = limits().limit();
+        const bool forced = mSetup.timeStep > 0;
+        const double dt = landingSubstep(remaining, (forced ? mSetup.timeStep : limit) * mDtScale);
+        // A forced step far beyond the stability limit is cut before it can pollute the state
+        // (its growth may stay inside every bound for several steps).
+        if (mSetup.guard && forced && dt > kGuardStepFactor * limit) {
+            std::ostringstream m;
+            m << "film: step " << mStep << " (t = " << mTime << " s): the forced substep " << dt
+              << " s exceeds " << kGuardStepFactor << " x the stability limit " << limit << " s ("
+              << limits().binding() << ")";
+            reduce(m.str());
+            continue;
+        }
+        if (mSetup.guard) saveState();
+        substep(dt);
+        if (mSetup.guard) {
+            // L first: it is the material set, where a bad value starts (E's fields are
+            // averages of L's and would name a neighbour of the culprit).
+            std::string failure;
+            GuardFinding f = checkParticles(mDevice, mL.span<Attr::Position>(), mL.span<Attr::Velocity>(),
+                                            mL.span<Attr::Thickness>(), mWeightSums.span(), mP);
+            if (!f.ok) failure = guardMessage(f, false, dt);
+            if (f.ok) {
+                f = checkParticles(mDevice, mE.span<Attr::Position>(), mE.span<Attr::Velocity>(),
+                                   mE.span<Attr::Thickness>(), {}, mP);
+                if (!f.ok) failure = guardMessage(f, true, dt);
+            }
+            if (failure.empty()) {
+                const int64_t i = film_solver_kernels::firstNonPositiveTension(mDevice, mE,
+                                                                               mEConcentration.data(), mP);
+                if (i >= 0) {
+                    GuardFinding g;
+                    g.ok = false;
+                    g.index = i;
+                    g.quantity = "surface tension";
+                    failure = guardMessage(g, true, dt);
+                }
+            }
+            if (failure.empty()) {
+                const double moved = diagnostics().maxSpeed * dt;
+                if (moved > kGuardDisplacement * mSpacing) {
+                    std::ostringstream m;
+                    m << "film: step " << mStep << " (t = " << mTime << " s, substep " << dt
+                      << " s): a particle moved " << moved << " m, more than " << kGuardDisplacement
+                      << " dx_E = " << kGuardDisplacement * mSpacing << " m";
+                    failure = m.str();
+                }
+            }
+            if (failure.empty() && !mLastSolve.converged) {
+                std::ostringstream m;
+                m << "film: step " << mStep << " (t = " << mTime << " s, substep " << dt
+                  << " s): the eq. (9) solve stopped at residual " << mLastSolve.residual << " after "
+                  << mLastSolve.iterations << " iterations (tolerance " << mP.solverTolerance << ")";
+                failure = m.str();
+            }
+            if (!failure.empty()) {
+                restoreState();
+                reduce(failure);
+                continue;
+            }
+        }
+        failuresInARow = 0;
+        mTime = dt == remaining ? target : mTime + dt;
+        ++mStep;
+        if (interrupter) interrupter->poll();
+    }
+}
+
+FilmDiagnostics FilmSolver::diagnostics() const {
+    using namespace film_solver_kernels;
+    FilmDiagnostics r;
+    r.liquidVolume = sumFloat(mDevice, mL.data<Attr::Volume>(), mL.size());
+    r.surfactantAmount = sumFloat(mDevice, mL.data<Attr::Surfactant>(), mL.size());
+    r.splattedVolume = sumFloat(mDevice, mEVolume.data(), mE.size());
+    r.area = sumFloat(mDevice, mE.data<Attr::Area>(), mE.size());
+    double g = 0, h = 0;
+    surfaceMeans(mDevice, mE, mEConcentration.data(), mP, &g, &h);
+    r.meanSurfaceTension = g / r.area;
+    r.meanCurvature = h / r.area;
+    r.enclosedVolume = enclosedVolume(mDevice, mE.span<Attr::Position>(), mE.span<Attr::Normal>(),
+                                      mE.span<Attr::Area>(), mVolumeAboutCenter ? &mSetup.center : nullptr);
+    if (mSetup.closed) {
+        r.gasVolume = mGasVolume;
+        r.gasExcessPressure = mGasConstant / mGasVolume - mP.ambientPressure;
+    }
+    r.maxSpeed = std::max(maxSpeed(mDevice, mE.data<Attr::Velocity>(), mE.size()),
+                          maxSpeed(mDevice, mL.data<Attr::Velocity>(), mL.size()));
+    return r;
+}
+
+}  // namespace rime::film

@@ -1,0 +1,152 @@
+// The thin-film simulator: a film (a closed bubble, a dome on the ground, a film between two
+// rings; FilmSolverShape) on MELP-style particles, the sparse
+// surface set E (geometry, forces, the eq. (9) solve) and the dense material set L (volume,
+// surfactant, momentum, thickness, temperature). docs/film-dynamics.md describes the step.
+//
+// One substep, after MELP's order (freezing.md §1.5, §3.3); on entry E's geometry, the L<->E
+// neighbourhoods and the L->E transfer of the current state are up to date:
+//   1. normal forces on E (capillary 2*2 gamma H, enclosed gas implicit, drag, optional gravity),
+//      XSPH on the normal velocity;
+//   2. tangential solve: eq. (9) for Gamma with T(x), velocity update eq. (1);
+//   3. E -> L APIC gather (velocity, affine C); L thickness by eq. (3) with div_s v = tr C, and
+//      MELP's relaxation toward the splatted thickness; L temperature relaxes to the ambient
+//      field; pinned (boundary) L and E get zero velocity;
+//   4. advect E (normal velocity, plus a free bubble's mean velocity tangentially) and L (full
+//      velocity); project L onto E's surface (MLS); redistribute E tangentially;
+//   5. E geometry, neighbourhoods, L -> E (volume and APIC momentum splatted: tangential
+//      velocity = momentum / volume; thickness, Gamma = surfactant / L area and T as Shepard
+//      averages of L's).
+// Volume and surfactant amounts live on L and are never modified: a material element keeps
+// them (eqs. (2), (3) without diffusion), concentrations follow from the areas.
+//
+// advanceTo() takes substeps limited by time_step.h's limits that land exactly on the target;
+// the stability guard (on by default) checks every substep and, on a failure, restores the
+// state before it and halves the step, or throws Error naming the step, quantity and particle.
+// Deterministic: gathers in fixed neighbour order, fixed-order reductions (CPU results are
+// bit-identical for any thread count).
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include "core/buffer.h"
+#include "core/device.h"
+#include "core/interrupt.h"
+#include "core/vec.h"
+#include "film/film_params.h"
+#include "film/krylov.h"
+#include "film/neighborhood.h"
+#include "film/particle_set.h"
+#include "film/time_step.h"
+#include "spatial/hash_grid.h"
+
+namespace rime::film {
+
+// Sphere and Ellipsoid are closed bubbles; Tube is an open film on a cylinder of `radius`
+// between two coaxial rings at center.z -+ halfHeight (axis z) that hold it: the particles on
+// the rings are pinned (a catenoid forms between them). Dome is a hemisphere of `radius` on the
+// ground plane z = center.z with its foot pinned, enclosing gas with the ground (closed).
+// (Not film/shapes.h's FilmShape, the scenes' parametric shapes: FilmSolver samples its own.)
+enum class FilmSolverShape { Sphere, Ellipsoid, Tube, Dome };
+
+struct FilmSetup {
+    FilmParams params;
+    FilmSolverShape shape = FilmSolverShape::Sphere;
+    core::Vec3f center{};
+    float radius = 0.05f;                       // m, sphere
+    core::Vec3f semiAxes{0.05f, 0.05f, 0.05f};  // m, ellipsoid about `center`
+    float halfHeight = 0.025f;                  // m, tube: the rings' distance from center.z
+    int64_t eCount = 1200;                      // MELP's bubble
+    int64_t lCount = 20000;
+    double thickness = 500e-9;    // initial eta, m (MELP)
+    double concentration = 1e-7;  // initial Gamma, mol/m^2 (MELP)
+    bool closed = true;           // encloses gas (p V = const); must be false for a Tube
+    // p - p_out of the gas at the start; NaN: 4 gamma / R of the sphere with the same volume
+    // (the equilibrium of a spherical bubble).
+    double initialExcessPressure = std::numeric_limits<double>::quiet_NaN();
+    double timeStep = 0;  // s; 0 = from the stability limits; > 0 forces it (the guard may cut it)
+    bool guard = true;
+};
+
+struct FilmDiagnostics {
+    double liquidVolume = 0;      // sum over L of volume, m^3 (double, fixed order)
+    double surfactantAmount = 0;  // sum over L of surfactant, mol
+    double splattedVolume = 0;    // sum over E of the L->E volume
+    double gasExcessPressure = 0;  // p - p_out, Pa (closed films)
+    double gasVolume = 0;          // the gas state's volume (integrated normal flux), m^3
+    double enclosedVolume = 0;     // the geometric volume of the E surface, m^3
+    double area = 0;               // sum over E of area, m^2
+    double meanSurfaceTension = 0;  // area-weighted, N/m
+    double meanCurvature = 0;       // area-weighted H, 1/m
+    double maxSpeed = 0;            // over E and L, m/s
+};
+
+class FilmSolver {
+public:
+    FilmSolver(core::Device device, FilmSetup setup);
+
+    // Substeps up to exactly `time` (s).
+    void advanceTo(double time, const core::Interrupter* interrupter = nullptr);
+    // One substep of dt without the guard (advanceTo's unit of work).
+    void substep(double dt);
+
+    double time() const { return mTime; }
+    uint64_t steps() const { return mStep; }
+    int guardReductions() const { return mReductions; }
+    double lastSubstep() const { return mLastDt; }
+    // The limits measured on the current state (what the next automatic substep obeys).
+    StepLimits limits() const;
+    const KrylovResult& lastSolve() const { return mLastSolve; }
+    double spacing() const { return mSpacing; }  // dx_E
+    const FilmSetup& setup() const { return mSetup; }
+    core::Device device() const { return mDevice; }
+
+    // E: P, v, N, tangent, area, curvature, thickness, temperature (Shepard averages of L's), id.
+    const ParticleSet& eulerian() const { return mE; }
+    // L: P, v, N, area (= volume / thickness), volume, surfactant, thickness, temperature, C, id.
+    const ParticleSet& lagrangian() const { return mL; }
+    // For tests and scene set-up: L's fields may be edited; call refresh() after.
+    ParticleSet& lagrangianMutable() { return mL; }
+    void refresh() { updateSurface(); }
+    // Gamma on E (mol/m^2): the splat of the current state; after a substep, eq. (9)'s solution
+    // is in lastConcentration().
+    const core::Buffer<float>& concentration() const { return mEConcentration; }
+    const core::Buffer<double>& lastConcentration() const { return mGammaSolved; }
+
+    FilmDiagnostics diagnostics() const;
+
+private:
+    void updateSurface();
+    void saveState();
+    void restoreState();
+    std::string guardMessage(const GuardFinding& f, bool onE, double dt) const;
+
+    core::Device mDevice;
+    FilmSetup mSetup;
+    FilmParams mP;
+    double mSpacing = 0, mH = 0;
+    ParticleSet mE, mL;
+    spatial::HashGrid mEGrid, mLGrid;
+    Neighborhood mESelf, mLToE, mEToL;
+    core::Buffer<float> mWeightSums, mEVolume, mEConcentration, mESplatThickness;
+    core::Buffer<double> mGammaSolved;
+    core::Buffer<float> mVn, mVnSmooth, mInvMass;
+    core::Buffer<core::Vec3f> mUt, mScratch;
+    // Fixed boundaries (Tube): pinned E and L (on the rings), and E kept out of the
+    // redistribution (pinned, or within h of a ring).
+    core::Buffer<uint8_t> mEPinned, mLPinned, mEFrozen;
+    bool mVolumeAboutCenter = false;  // Dome: the gas volume about a point on the ground
+    double mGasConstant = 0;  // p V of the enclosed gas, J
+    double mGasVolume = 0;    // m^3
+    double mMaxDilation = 0;  // max |div_s v| on L, last substep
+    double mTime = 0, mLastDt = 0, mDtScale = 1;
+    uint64_t mStep = 0;
+    int mReductions = 0;
+    KrylovResult mLastSolve;
+    // Guard checkpoint.
+    ParticleSet mESave, mLSave;
+    double mGasVolumeSave = 0, mMaxDilationSave = 0;
+};
+
+}  // namespace rime::film

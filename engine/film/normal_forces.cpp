@@ -1,0 +1,131 @@
+// Compiled by nvcc in CUDA builds (every film/*.cpp is an XPU source).
+#include "film/normal_forces.h"
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "film/kernel.h"
+#include "film/tangential.h"
+
+namespace rime::film {
+
+using core::Vec3d;
+using core::Vec3f;
+
+namespace {
+
+struct Sum {
+    RIME_XPU_INLINE double operator()(double a, double b) const { return a + b; }
+};
+
+}  // namespace
+
+void normalForces(core::Device d, const NormalFields& f, const FilmParams& p, double dt, core::Span<float> vn,
+                  core::Span<float> invMass) {
+    const int64_t n = f.position.size();
+    if (f.normal.size() != n || f.velocity.size() != n || f.curvature.size() != n || f.thickness.size() != n ||
+        f.temperature.size() != n || f.concentration.size() != n || vn.size() != n || invMass.size() != n)
+        throw Error("normalForces: sizes do not match");
+    const Vec3f* N = f.normal.data();
+    const Vec3f* v = f.velocity.data();
+    const float* H = f.curvature.data();
+    const float* eta = f.thickness.data();
+    const float* T = f.temperature.data();
+    const float* G = f.concentration.data();
+    float* out = vn.data();
+    float* im = invMass.data();
+    const double rho = p.density, gamma0 = p.surfaceTension0, sR = p.marangoniScale * p.gasConstant;
+    const double airMass = p.airDensity * p.airAddedMassLength, cd = p.airDrag;
+    const Vec3f g = p.gravity, w = p.wind;
+    const bool gravityOn = p.gravityOnNormal;
+    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+        const Vec3f ni = N[i];
+        const double vNormal = dot(v[i], ni);
+        const double gamma = surfaceTension(gamma0, sR, T[i], G[i]);
+        const double m = rho * eta[i] + airMass;
+        double force = -4.0 * gamma * H[i] + cd * (dot(w, ni) - vNormal);
+        if (gravityOn) force += rho * eta[i] * dot(g, ni);
+        out[i] = static_cast<float>(vNormal + dt * force / m);
+        im[i] = static_cast<float>(1.0 / m);
+    });
+}
+
+double applyGasPressure(core::Device d, core::Span<const float> area, core::Span<const float> invMass,
+                        double pressure, double volume, const FilmParams& p, double dt, core::Span<float> vn) {
+    const int64_t n = area.size();
+    const float* a = area.data();
+    const float* im = invMass.data();
+    float* v = vn.data();
+    const double S = volumeFlux(d, area, core::Span<const float>(vn.data(), n));
+    const double Q = core::Reduce(
+        d, n, 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return static_cast<double>(a[i]) * im[i]; }, Sum{});
+    const double k = pressure / volume;  // -dp/dV of the isothermal gas
+    const double pNew = (pressure - k * dt * S + k * dt * dt * Q * p.ambientPressure) / (1.0 + k * dt * dt * Q);
+    const double excess = pNew - p.ambientPressure;
+    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+        v[i] = static_cast<float>(v[i] + dt * excess * im[i]);
+    });
+    return pNew;
+}
+
+void smoothNormalVelocity(core::Device d, const NormalFields& f, const Neighborhood& self, float alpha,
+                          core::Span<const float> vn, core::Span<float> out) {
+    const NeighborView nb = self.view();
+    const float h = self.radius;
+    const Vec3f* P = f.position.data();
+    const Vec3f* N = f.normal.data();
+    const float* a = f.area.data();
+    const float* v = vn.data();
+    float* o = out.data();
+    core::ParallelFor(d, vn.size(), RIME_XPU_LAMBDA(int64_t i) {
+        const Vec3f xa = P[i], na = N[i];
+        double s = 0.0;
+        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+            const uint32_t j = nb.indices[k];
+            if (dot(na, N[j]) < 0.2f) continue;
+            const Vec3f dx = xa - P[j];
+            const Vec3f t = dx - na * dot(dx, na);
+            s += static_cast<double>(a[j]) * QuinticKernel::w2(length(t), h) * (v[j] - v[i]);
+        }
+        o[i] = static_cast<float>(v[i] + alpha * s);
+    });
+}
+
+double volumeFlux(core::Device d, core::Span<const float> area, core::Span<const float> vn) {
+    const float* a = area.data();
+    const float* v = vn.data();
+    return core::Reduce(
+        d, area.size(), 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return static_cast<double>(a[i]) * v[i]; },
+        Sum{});
+}
+
+double enclosedVolume(core::Device d, core::Span<const Vec3f> position, core::Span<const Vec3f> normal,
+                      core::Span<const float> area, const Vec3f* about) {
+    const int64_t n = position.size();
+    const Vec3f* P = position.data();
+    const Vec3f* N = normal.data();
+    const float* a = area.data();
+    const double A = core::Reduce(
+        d, n, 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return a[i]; }, Sum{});
+    double c[3];
+    for (int axis = 0; axis < 3; ++axis)
+        c[axis] = core::Reduce(
+                      d, n, 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return static_cast<double>(a[i]) * P[i][axis]; },
+                      Sum{}) /
+                  A;
+    if (about) {
+        c[0] = about->x;
+        c[1] = about->y;
+        c[2] = about->z;
+    }
+    const double cx = c[0], cy = c[1], cz = c[2];
+    return core::Reduce(
+               d, n, 0.0,
+               RIME_XPU_LAMBDA(int64_t i)->double {
+                   return static_cast<double>(a[i]) *
+                          ((P[i].x - cx) * N[i].x + (P[i].y - cy) * N[i].y + (P[i].z - cz) * N[i].z);
+               },
+               Sum{}) /
+           3.0;
+}
+
+}  // namespace rime::film

@@ -1,0 +1,50 @@
+// Normal dynamics of E, per unit area, with n the outward (E) normal and H = (k1 + k2)/2 > 0
+// where the surface bends away from n:
+//   capillary  -2 gamma 2H      (both surfaces of the film; gamma from the EOS at each point)
+//   enclosed gas  (p - p_out)   (closed bubbles: p V = const, n of gas fixed at the start)
+//   gravity    rho eta g . n    (optional, FilmParams::gravityOnNormal)
+//   air drag   c_d (w - v) . n  (wind w)
+// over the normal inertia m = rho eta + rho_air l_air (FilmParams::airAddedMassLength).
+// Semi-implicit Euler (v then x). The gas pressure is implicit in the volume: the breathing
+// mode of a bubble is stiff (omega ~ sqrt(3 p_out / (R m)) ~ 1e4 rad/s for 5 cm), so
+//   p' = p - (p / V)(V' - V),  V' = V + dt sum_i a_i v_i',  v_i' = v_i* + dt (p' - p_out) / m_i
+// is solved for p' exactly (one scalar equation), which is backward Euler on that mode.
+#pragma once
+
+#include "core/device.h"
+#include "core/span.h"
+#include "core/vec.h"
+#include "film/film_params.h"
+#include "film/neighborhood.h"
+
+namespace rime::film {
+
+struct NormalFields {
+    core::Span<const core::Vec3f> position, normal, velocity;
+    core::Span<const float> area, curvature, thickness, temperature, concentration;
+};
+
+// vn[i] = v_i . n_i + dt f_i / m_i with every force but the gas pressure; invMass[i] = 1/m_i.
+void normalForces(core::Device d, const NormalFields& f, const FilmParams& p, double dt, core::Span<float> vn,
+                  core::Span<float> invMass);
+
+// The implicit gas step: given p = C / V, returns p' and adds dt (p' - p_out) / m_i to vn.
+// Sums in double in a fixed order.
+double applyGasPressure(core::Device d, core::Span<const float> area, core::Span<const float> invMass,
+                        double pressure, double volume, const FilmParams& p, double dt, core::Span<float> vn);
+
+// XSPH on the normal velocity, vn_i += alpha sum_j a_j (vn_j - vn_i) W-bar_ij (MELP's
+// XSPH_V_Norm = 0.1): damps the sub-stencil modes that the curvature fit cannot see.
+void smoothNormalVelocity(core::Device d, const NormalFields& f, const Neighborhood& self, float alpha,
+                          core::Span<const float> vn, core::Span<float> out);
+
+// sum_i a_i vn_i (the volume flux), in double, fixed order.
+double volumeFlux(core::Device d, core::Span<const float> area, core::Span<const float> vn);
+
+// (1/3) sum_i a_i (x_i - c) . n_i about c = the area-weighted centroid, or `*about`: the volume
+// a closed E surface encloses (for a dome on a ground plane, c on the plane: the plane adds 0).
+double enclosedVolume(core::Device d, core::Span<const core::Vec3f> position,
+                      core::Span<const core::Vec3f> normal, core::Span<const float> area,
+                      const core::Vec3f* about = nullptr);
+
+}  // namespace rime::film

@@ -1,0 +1,61 @@
+// Compiled by nvcc in CUDA builds (every film/*.cpp is an XPU source).
+#include "film/redistribute.h"
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "film/kernel.h"
+#include "film/projection.h"
+#include "film/small_linalg.h"
+
+namespace rime::film {
+
+using core::Vec3f;
+
+void redistributeSurfacePoints(core::Device d, core::Span<const Vec3f> positions,
+                               core::Span<const Vec3f> normals, const Neighborhood& self, float spacing,
+                               float strength, float cap, core::Span<const uint8_t> frozen,
+                               core::Span<Vec3f> out) {
+    const int64_t n = positions.size();
+    if (self.targetCount() != n || normals.size() != n || out.size() != n)
+        throw Error("redistributeSurfacePoints: sizes do not match");
+    const NeighborView nb = self.view();
+    const float h = self.radius;
+    const Vec3f* P = positions.data();
+    const Vec3f* N = normals.data();
+    Vec3f* o = out.data();
+    const uint8_t* fz = frozen.size() == n ? frozen.data() : nullptr;
+    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+        const Vec3f xa = P[i], na = N[i];
+        if (fz && fz[i]) {
+            o[i] = xa;
+            return;
+        }
+        float density = 0.0f;
+        Vec3f grad{};
+        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+            const uint32_t j = nb.indices[k];
+            if (dot(na, N[j]) < 0.2f) continue;  // the far side of a thin neck does not push
+            const Vec3f dx = xa - P[j];
+            const Vec3f t = dx - na * dot(dx, na);
+            const float r = length(t);
+            density += QuinticKernel::w2(r, h);
+            if (r > 0.0f) grad += t * (QuinticKernel::dw2(r, h) / r);
+        }
+        Vec3f shift = grad * (-strength * spacing * h / density);
+        const float len = length(shift), maxLen = cap * spacing;
+        if (len > maxLen) shift = shift * (maxLen / len);
+        Vec3f t1, t2;
+        orthonormalBasis(na, &t1, &t2);
+        const HeightFit fit = fitHeight(xa, t1, t2, na, P, nb.indices, nb.begin(i), nb.end(i), h);
+        if (!fit.ok) {
+            o[i] = xa;
+            return;
+        }
+        const double u = dot(shift, t1) / h, v = dot(shift, t2) / h;
+        const double dw = fit.height(u, v) - fit.height(0.0, 0.0);
+        o[i] = xa + t1 * static_cast<float>(u * h) + t2 * static_cast<float>(v * h) +
+               na * static_cast<float>(dw * h);
+    });
+}
+
+}  // namespace rime::film

@@ -1,0 +1,117 @@
+// Compiled by nvcc in CUDA builds (every film/*.cpp is an XPU source).
+#include "film/time_step.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/memory.h"
+#include "core/parallel.h"
+
+namespace rime::film {
+
+using core::Vec3f;
+
+double StepLimits::limit() const { return std::min({advective, capillary, definite, dilation, maximum}); }
+
+const char* StepLimits::binding() const {
+    const double l = limit();
+    if (l == advective) return "advective CFL";
+    if (l == capillary) return "capillary-wave CFL";
+    if (l == definite) return "eq. (9) definiteness";
+    if (l == dilation) return "dilation";
+    return "maximum step";
+}
+
+StepLimits stepLimits(const FilmParams& p, const StepInputs& in) {
+    const double inf = std::numeric_limits<double>::infinity();
+    StepLimits s;
+    s.advective = in.maxSpeed > 0 ? p.advectiveCfl * in.spacing / in.maxSpeed : inf;
+    s.capillary = in.capillarySpeed > 0 ? p.capillaryCfl * in.spacing / in.capillarySpeed : inf;
+    s.definite = in.definitenessRate > 0 ? std::sqrt(p.definitenessMargin / in.definitenessRate) : inf;
+    s.dilation = in.maxDilation > 0 ? p.dilationLimit / in.maxDilation : inf;
+    s.maximum = p.maxStep;
+    return s;
+}
+
+double landingSubstep(double remaining, double limit) {
+    if (!(remaining > 0)) return 0;
+    if (!(limit > 0) || !std::isfinite(limit)) return remaining;
+    const double count = std::max(1.0, std::ceil(remaining / limit * (1.0 - 1e-12)));
+    return remaining / count;
+}
+
+namespace {
+
+// Codes, in the order the guard reports them for one particle.
+enum : int64_t { kPosition = 1, kVelocity, kSpeed, kThickness, kOrphan };
+
+RIME_XPU_INLINE bool finite3(const Vec3f& v) { return v.x - v.x == 0.0f && v.y - v.y == 0.0f && v.z - v.z == 0.0f; }
+
+}  // namespace
+
+GuardFinding checkParticles(core::Device d, core::Span<const Vec3f> position, core::Span<const Vec3f> velocity,
+                            core::Span<const float> thickness, core::Span<const float> weightSums,
+                            const FilmParams& p) {
+    const int64_t n = position.size();
+    const Vec3f* x = position.data();
+    const Vec3f* v = velocity.data();
+    const float* eta = thickness.size() == n ? thickness.data() : nullptr;
+    const float* S = weightSums.size() == n ? weightSums.data() : nullptr;
+    const float vmax2 = static_cast<float>(p.maxSpeed * p.maxSpeed);
+    const float etaLo = static_cast<float>(p.minThickness), etaHi = static_cast<float>(p.maxThickness);
+    const int64_t none = std::numeric_limits<int64_t>::max();
+    const int64_t first = core::Reduce(
+        d, n, none,
+        RIME_XPU_LAMBDA(int64_t i)->int64_t {
+            int64_t code = 0;
+            if (!finite3(x[i])) code = kPosition;
+            else if (!finite3(v[i])) code = kVelocity;
+            else if (!(dot(v[i], v[i]) <= vmax2)) code = kSpeed;
+            else if (eta && !(eta[i] >= etaLo && eta[i] <= etaHi)) code = kThickness;
+            else if (S && !(S[i] > 0.0f)) code = kOrphan;
+            return code ? i * 8 + code : none;
+        },
+        RIME_XPU_LAMBDA(int64_t a, int64_t b)->int64_t { return a < b ? a : b; });
+    GuardFinding g;
+    if (first == none) return g;
+    g.ok = false;
+    g.index = first / 8;
+    const int64_t code = first % 8;
+    // The offending value, fetched from the device (one element each).
+    auto fetch = [&](const auto* src, auto& dst) {
+        core::deviceCopy(&dst, core::Device::Cpu, src + g.index, d, sizeof(dst));
+    };
+    Vec3f vec{};
+    float f = 0.0f;
+    switch (code) {
+        case kPosition:
+            g.quantity = "position";
+            fetch(x, vec);
+            g.value = vec.x + vec.y + vec.z;
+            break;
+        case kVelocity:
+            g.quantity = "velocity";
+            fetch(v, vec);
+            g.value = vec.x + vec.y + vec.z;
+            break;
+        case kSpeed:
+            g.quantity = "speed";
+            fetch(v, vec);
+            g.value = length(vec);
+            break;
+        case kThickness:
+            g.quantity = "thickness";
+            fetch(eta, f);
+            g.value = f;
+            break;
+        default:
+            g.quantity = "E neighbours";
+            fetch(S, f);
+            g.value = f;
+            break;
+    }
+    return g;
+}
+
+}  // namespace rime::film

@@ -1,0 +1,629 @@
+// FilmSolver on MELP's bubble sizes (1200 E, 20000 L, R = 5 cm, 500 nm, Gamma = 1e-7 mol/m^2):
+// conservation of the L amounts, the Laplace pressure of a closed bubble, an ellipsoid relaxing
+// toward a sphere, the Marangoni direction, thread-count determinism, the stability guard, and
+// CUDA against the CPU. Measured numbers are printed (docs/film-dynamics.md quotes them).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "core/parallel.h"
+#include "core/symmetric_eigen3.h"
+#include "film/film_solver.h"
+#include "support/devices.h"
+
+namespace {
+
+using rime::core::Device;
+using rime::core::Vec3f;
+using namespace rime::film;
+
+// Mean distance of E from its area-weighted centroid, and the aspect ratio sqrt(lmax/lmin) of
+// the area-weighted second moment of E about it.
+struct Shape {
+    double radius = 0, aspect = 0;
+};
+Shape measureShape(const FilmSolver& f) {
+    const auto P = f.eulerian().buffer<Attr::Position>().toHost();
+    const auto A = f.eulerian().buffer<Attr::Area>().toHost();
+    double sa = 0, c[3] = {0, 0, 0};
+    for (size_t i = 0; i < P.size(); ++i) {
+        sa += A[i];
+        for (int k = 0; k < 3; ++k) c[k] += A[i] * double(P[i][k]);
+    }
+    for (double& x : c) x /= sa;
+    double m[3][3] = {}, r = 0;
+    for (size_t i = 0; i < P.size(); ++i) {
+        const double d[3] = {P[i].x - c[0], P[i].y - c[1], P[i].z - c[2]};
+        r += std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) / P.size();
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) m[a][b] += A[i] * d[a] * d[b] / sa;
+    }
+    double values[3], vectors[3][3];
+    rime::core::symmetricEigen3(m, values, vectors);
+    const double lmax = std::max({values[0], values[1], values[2]});
+    const double lmin = std::min({values[0], values[1], values[2]});
+    return {r, std::sqrt(lmax / lmin)};
+}
+
+// Area-weighted mean of the velocity's component toward +z along the surface (the polar
+// direction toward the north pole), over E points away from the poles.
+double meanUpwardSurfaceVelocity(const FilmSolver& f) {
+    const auto P = f.eulerian().buffer<Attr::Position>().toHost();
+    const auto N = f.eulerian().buffer<Attr::Normal>().toHost();
+    const auto V = f.eulerian().buffer<Attr::Velocity>().toHost();
+    const auto A = f.eulerian().buffer<Attr::Area>().toHost();
+    double s = 0, sa = 0;
+    for (size_t i = 0; i < P.size(); ++i) {
+        const Vec3f ez{0, 0, 1};
+        const Vec3f up = ez - N[i] * dot(ez, N[i]);
+        const float len = length(up);
+        if (len < 0.2f) continue;
+        s += A[i] * dot(V[i], up) / len;
+        sa += A[i];
+    }
+    return s / sa;
+}
+
+FilmSetup bubble() {
+    FilmSetup s;  // defaults: sphere R = 5 cm, 1200 E, 20000 L
+    return s;
+}
+
+class FilmSolverTest : public ::testing::TestWithParam<Device> {};
+
+// Volume and surfactant live on L and no substep may change them: both totals (double, fixed
+// order) to 1e-10 relative per step, over 30 substeps of a draining bubble with a temperature
+// gradient (gravity and Marangoni flow move L a few mm). The L -> E splat keeps them too, to
+// float rounding.
+TEST_P(FilmSolverTest, ConservesVolumeAndSurfactant) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    FilmSetup s = bubble();
+    s.params.temperatureGradient = {0, 0, -300};
+    FilmSolver f(GetParam(), s);
+    const FilmDiagnostics d0 = f.diagnostics();
+    double worstV = 0, worstS = 0, worstSplat = 0;
+    double prevV = d0.liquidVolume, prevS = d0.surfactantAmount;
+    for (int k = 0; k < 30; ++k) {
+        f.substep(f.limits().limit());
+        const FilmDiagnostics d = f.diagnostics();
+        worstV = std::max(worstV, std::abs(d.liquidVolume / prevV - 1.0));
+        worstS = std::max(worstS, std::abs(d.surfactantAmount / prevS - 1.0));
+        worstSplat = std::max(worstSplat, std::abs(d.splattedVolume / d.liquidVolume - 1.0));
+        prevV = d.liquidVolume;
+        prevS = d.surfactantAmount;
+    }
+    const FilmDiagnostics d = f.diagnostics();
+    std::printf("  30 substeps to t = %.4f s, max speed %.3e m/s: per-step change volume %.2e, "
+                "surfactant %.2e; whole run %.2e, %.2e; splat vs L %.2e\n",
+                f.lastSubstep() * 30, d.maxSpeed, worstV, worstS, d.liquidVolume / d0.liquidVolume - 1.0,
+                d.surfactantAmount / d0.surfactantAmount - 1.0, worstSplat);
+    // The intensive E thickness (Shepard average of L's) over E's areas tracks the L volume
+    // (freezing.md §5.2 asks for 1 %); the gap is the density areas' sum error (docs/film.md).
+    const auto etaE = f.eulerian().buffer<Attr::Thickness>().toHost();
+    const auto areaE = f.eulerian().buffer<Attr::Area>().toHost();
+    double eVolume = 0;
+    for (size_t i = 0; i < etaE.size(); ++i) eVolume += double(etaE[i]) * areaE[i];
+    std::printf("  sum_E eta A / sum_L V - 1 = %.2e\n", eVolume / d.liquidVolume - 1.0);
+    EXPECT_NEAR(eVolume / d.liquidVolume, 1.0, 0.01);
+    EXPECT_GT(d.maxSpeed, 1e-3);  // the film did move
+    EXPECT_LE(worstV, 1e-10);
+    EXPECT_LE(worstS, 1e-10);
+    EXPECT_LE(worstSplat, 1e-6);
+}
+
+// Drainage, eq. (3) on L: gravity pulls the film down along the surface until the surfactant
+// gradient's Marangoni stress holds it (an elastic sag: no flow through the thickness is
+// modelled, so it then stalls; measured, the top cap stops thinning by 0.2 s). The tension that
+// holds the film makes the whole bubble fall (the film's weight reaches the normal motion through
+// 2 gamma 2H), so the caps are measured about E's centroid. Within 0.1 s L's Lagrangian thickness
+// (eq. (3), div_s v = tr C) grows in the bottom cap and falls in the top cap, as the liquid
+// there does.
+TEST_P(FilmSolverTest, DrainageThickensTheBottom) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    FilmSolver f(GetParam(), bubble());  // gravity -9.81 z (the default), uniform T
+    auto centroidZ = [&]() {
+        const auto P = f.eulerian().buffer<Attr::Position>().toHost();
+        const auto A = f.eulerian().buffer<Attr::Area>().toHost();
+        double c = 0, sa = 0;
+        for (size_t i = 0; i < P.size(); ++i) c += A[i] * double(P[i].z), sa += A[i];
+        return c / sa;
+    };
+    // Liquid volume and mean L thickness in the caps above / below +-0.8 R about the centroid.
+    struct Caps {
+        double topVolume = 0, bottomVolume = 0, topEta = 0, bottomEta = 0;
+    };
+    auto caps = [&]() {
+        const double zc = centroidZ();
+        const auto P = f.lagrangian().buffer<Attr::Position>().toHost();
+        const auto V = f.lagrangian().buffer<Attr::Volume>().toHost();
+        const auto eta = f.lagrangian().buffer<Attr::Thickness>().toHost();
+        Caps c;
+        int nt = 0, nb = 0;
+        for (size_t i = 0; i < P.size(); ++i) {
+            const double z = P[i].z - zc;
+            if (z > 0.04) c.topVolume += V[i], c.topEta += eta[i], ++nt;
+            if (z < -0.04) c.bottomVolume += V[i], c.bottomEta += eta[i], ++nb;
+        }
+        c.topEta /= nt;
+        c.bottomEta /= nb;
+        return c;
+    };
+    const double z0 = centroidZ();
+    const Caps c0 = caps();
+    f.advanceTo(0.1);
+    const Caps c1 = caps();
+    std::printf("  after 0.1 s (%llu substeps): centroid moved %.3e m; cap liquid top %+.3e, bottom %+.3e; "
+                "L thickness top %+.3e, bottom %+.3e (relative)\n",
+                static_cast<unsigned long long>(f.steps()), centroidZ() - z0, c1.topVolume / c0.topVolume - 1.0,
+                c1.bottomVolume / c0.bottomVolume - 1.0, c1.topEta / c0.topEta - 1.0,
+                c1.bottomEta / c0.bottomEta - 1.0);
+    // The cap volumes move by whole L particles (~2000 per cap), so only the thickness, which is
+    // continuous, is asserted.
+    EXPECT_GT(c1.bottomEta / c0.bottomEta, 1.0);
+    EXPECT_LT(c1.topEta / c0.topEta, 1.0);
+}
+
+// A closed bubble whose gas starts at ambient pressure must compress it until the excess
+// pressure balances the film's two surfaces, 4 gamma / R, and then hold it with the radius
+// put. Gravity off (no drainage, so gamma stays uniform).
+TEST_P(FilmSolverTest, SphericalBubbleHoldsLaplacePressure) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    FilmSetup s = bubble();
+    s.params.gravity = {0, 0, 0};
+    s.initialExcessPressure = 0.0;
+    FilmSolver f(GetParam(), s);
+    EXPECT_EQ(f.diagnostics().gasExcessPressure, 0.0);
+    const Shape s0 = measureShape(f);
+    const double frame = 1.0 / 30.0;
+    for (int k = 1; k <= 3; ++k) {
+        f.advanceTo(k * frame);
+        EXPECT_EQ(f.time(), k * frame);  // substeps land exactly on frame times
+        const FilmDiagnostics d = f.diagnostics();
+        const Shape sh = measureShape(f);
+        const double laplace = 4.0 * d.meanSurfaceTension / sh.radius;
+        std::printf("  frame %d (%llu substeps, last %.3e s): p - p_out %.4f Pa, 4 gamma/R %.4f Pa "
+                    "(%+.2f %%), R %.7f m (%+.2e), max speed %.2e m/s\n",
+                    k, static_cast<unsigned long long>(f.steps()), f.lastSubstep(), d.gasExcessPressure, laplace,
+                    100.0 * (d.gasExcessPressure / laplace - 1.0), sh.radius, sh.radius / s0.radius - 1.0,
+                    d.maxSpeed);
+        if (k == 3) {
+            EXPECT_NEAR(d.gasExcessPressure / laplace, 1.0, 0.02);
+            EXPECT_NEAR(sh.radius / s0.radius, 1.0, 1e-4);
+            EXPECT_LT(d.maxSpeed, 2e-3);
+        }
+    }
+    EXPECT_EQ(f.guardReductions(), 0);
+}
+
+// An ellipsoidal bubble (semi-axes 6, 4.8, 4.8 cm) relaxes toward a sphere: the aspect ratio's
+// excess over 1 at least halves over 0.3 s and never climbs back above its start. Air drag
+// raised to 1 kg/(m^2 s) (the default 0.033 damps the l = 2 mode over seconds) so the run is
+// short.
+TEST_P(FilmSolverTest, EllipsoidRelaxesTowardSphere) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    FilmSetup s = bubble();
+    s.shape = FilmSolverShape::Ellipsoid;
+    s.semiAxes = {0.06f, 0.048f, 0.048f};
+    s.params.gravity = {0, 0, 0};
+    s.params.airDrag = 1.0;
+    FilmSolver f(GetParam(), s);
+    const double e0 = measureShape(f).aspect - 1.0;
+    double worst = 0, last = e0;
+    const double frame = 1.0 / 30.0;
+    std::printf("  aspect excess:");
+    std::printf(" %.4f", e0);
+    for (int k = 1; k <= 6; ++k) {
+        f.advanceTo(k * frame);
+        last = measureShape(f).aspect - 1.0;
+        worst = std::max(worst, last);
+        std::printf(" %.4f", last);
+    }
+    const FilmDiagnostics d = f.diagnostics();
+    std::printf("\n  after %llu substeps: excess %.4f of %.4f (ratio %.3f), gas volume %.6e vs enclosed %.6e\n",
+                static_cast<unsigned long long>(f.steps()), last, e0, last / e0, d.gasVolume, d.enclosedVolume);
+    EXPECT_LE(last, 0.5 * e0);
+    EXPECT_LE(worst, e0);
+}
+
+// Marangoni direction: T rising toward the base (-300 K/m: 15 K over the bubble) lowers gamma
+// there, so the surface flow runs from warm (bottom) to cold (top); the reversed gradient
+// reverses it. Gravity off. The response is an elastic Marangoni wave (surfactant swept to the
+// cold side pushes back; period ~25 ms, measured: the mean reverses at the third substep), so
+// the first two substeps, the first half period, carry the direction.
+TEST_P(FilmSolverTest, MarangoniFlowRunsFromWarmToCold) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    for (const float gradient : {-300.0f, 300.0f}) {
+        FilmSetup s = bubble();
+        s.params.gravity = {0, 0, 0};
+        s.params.temperatureGradient = {0, 0, gradient};
+        FilmSolver f(GetParam(), s);
+        std::printf("  dT/dz = %+.0f K/m: upward surface velocity", gradient);
+        double first = 0, second = 0;
+        for (int k = 0; k < 4; ++k) {
+            f.substep(f.limits().limit());
+            ASSERT_TRUE(f.lastSolve().converged) << "eq. (9) residual " << f.lastSolve().residual;
+            const double up = meanUpwardSurfaceVelocity(f);
+            if (k == 0) first = up;
+            if (k == 1) second = up;
+            std::printf(" %+.3e", up);
+        }
+        std::printf(" m/s (eq. (9): %d iterations, residual %.1e)\n", f.lastSolve().iterations,
+                    f.lastSolve().residual);
+        if (gradient < 0) {
+            EXPECT_GT(first, 0.0);
+            EXPECT_GT(second, 0.0);
+        } else {
+            EXPECT_LT(first, 0.0);
+            EXPECT_LT(second, 0.0);
+        }
+    }
+}
+
+// The set-up: a hemispherical dome on the ground (foot pinned, gas enclosed with the
+// ground) with T rising toward its base: the surface flow runs up, from warm to cold. (The
+// printed gas volume is the density-area estimate, high by the open edge's larger areas.)
+TEST_P(FilmSolverTest, MarangoniFlowOnADomeRunsFromWarmToCold) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    FilmSetup s;
+    s.shape = FilmSolverShape::Dome;
+    s.eCount = 600;  // the bubble's spacing on half its area
+    s.lCount = 10000;
+    s.params.gravity = {0, 0, 0};
+    s.params.temperatureGradient = {0, 0, -300};  // 15 K warmer at the foot than at the top
+    FilmSolver f(GetParam(), s);
+    const FilmDiagnostics d0 = f.diagnostics();
+    std::printf("  dome: E %lld, L %lld, gas volume %.4e m^3 (hemisphere %.4e), p - p_out %.3f Pa\n",
+                static_cast<long long>(f.eulerian().size()), static_cast<long long>(f.lagrangian().size()),
+                d0.gasVolume, 2.0 / 3.0 * M_PI * std::pow(s.radius, 3), d0.gasExcessPressure);
+    std::printf("  upward surface velocity");
+    double first = 0, second = 0;
+    for (int k = 0; k < 3; ++k) {
+        f.substep(f.limits().limit());
+        ASSERT_TRUE(f.lastSolve().converged) << "eq. (9) residual " << f.lastSolve().residual;
+        const double up = meanUpwardSurfaceVelocity(f);
+        if (k == 0) first = up;
+        if (k == 1) second = up;
+        std::printf(" %+.3e", up);
+    }
+    std::printf(" m/s\n");
+    // The elastic Marangoni wave is faster on the dome's shorter path (measured: the mean
+    // reverses at the third substep), so the first substep and the first two together carry
+    // the direction.
+    EXPECT_GT(first, 0.0);
+    EXPECT_GT(first + second, 0.0);
+}
+
+// The known stall of eq. (9) on indefinite systems (docs/film.md: strong T gradients at s >= 100):
+// with a steep gradient (-1500 K/m, 75 K over the bubble, s = 180) the definiteness limit binds
+// and every substep at it meets the tolerance. A substep at 3x that limit is printed for
+// comparison (indefinite; not asserted).
+TEST_P(FilmSolverTest, DefinitenessLimitKeepsTheSurfactantSolveConverging) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    FilmSetup s = bubble();
+    s.params.gravity = {0, 0, 0};
+    s.params.temperatureGradient = {0, 0, -1500};
+    FilmSolver f(GetParam(), s);
+    const StepLimits lim = f.limits();
+    std::printf("  limits: advective %.3e, capillary %.3e, definite %.3e, dilation %.3e s -> %s\n", lim.advective,
+                lim.capillary, lim.definite, lim.dilation, lim.binding());
+    EXPECT_STREQ(lim.binding(), "eq. (9) definiteness");
+    for (int k = 0; k < 3; ++k) {
+        f.substep(f.limits().limit());
+        std::printf("  substep %d at %.3e s: %d iterations, residual %.1e\n", k, f.lastSubstep(),
+                    f.lastSolve().iterations, f.lastSolve().residual);
+        EXPECT_TRUE(f.lastSolve().converged);
+    }
+    FilmSolver g(GetParam(), s);
+    g.substep(3.0 * lim.definite);
+    std::printf("  for comparison, one substep at 3x (%.3e s): %s, %d iterations, residual %.1e\n",
+                3.0 * lim.definite, g.lastSolve().converged ? "converged" : "NOT converged",
+                g.lastSolve().iterations, g.lastSolve().residual);
+}
+
+// Wind: the drag c_d (w - v) pushes a bubble downwind. With w = 0.5 m/s along x and the
+// ellipsoid test's drag the E and L (area-weighted) centroids move +x together by frame 3, the
+// film's normal motion carrying E and the APIC gather carrying L; nothing moves across the
+// wind beyond noise.
+TEST_P(FilmSolverTest, WindPushesTheBubbleDownwind) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    FilmSetup s = bubble();
+    s.params.gravity = {0, 0, 0};
+    s.params.airDrag = 1.0;
+    s.params.wind = {0.5f, 0.0f, 0.0f};
+    FilmSolver f(GetParam(), s);
+    // Area-weighted: E points only move normally, so in the bubble's frame they slide back and
+    // crowd the lee side until redistributed; their plain mean lags the surface.
+    auto centroid = [](const ParticleSet& set) {
+        const auto P = set.buffer<Attr::Position>().toHost();
+        const auto A = set.buffer<Attr::Area>().toHost();
+        double c[3] = {0, 0, 0}, sa = 0;
+        for (size_t i = 0; i < P.size(); ++i) {
+            sa += A[i];
+            for (int k = 0; k < 3; ++k) c[k] += A[i] * double(P[i][k]);
+        }
+        return std::vector<double>{c[0] / sa, c[1] / sa, c[2] / sa};
+    };
+    const auto e0 = centroid(f.eulerian()), l0 = centroid(f.lagrangian());
+    f.advanceTo(3.0 / 30.0);
+    const auto e1 = centroid(f.eulerian()), l1 = centroid(f.lagrangian());
+    const auto A = f.eulerian().buffer<Attr::Area>().toHost();
+    const double spread = *std::max_element(A.begin(), A.end()) / *std::min_element(A.begin(), A.end());
+    std::printf("  E area max/min %.2f\n", spread);
+    std::printf("  after 0.1 s (%llu substeps): E centroid moved (%.3e, %.3e, %.3e) m, L (%.3e, %.3e, %.3e) m\n",
+                static_cast<unsigned long long>(f.steps()), e1[0] - e0[0], e1[1] - e0[1], e1[2] - e0[2],
+                l1[0] - l0[0], l1[1] - l0[1], l1[2] - l0[2]);
+    EXPECT_GT(e1[0] - e0[0], 1e-4);
+    EXPECT_GT(l1[0] - l0[0], 1e-4);
+    EXPECT_NEAR((e1[0] - e0[0]) / (l1[0] - l0[0]), 1.0, 0.1);  // one surface
+    // E stays quasi-uniform (5.0 when E followed the normal motion alone, no drift).
+    EXPECT_LE(spread, 1.3);
+    EXPECT_LT(std::abs(e1[1] - e0[1]), 0.1 * (e1[0] - e0[0]));
+    EXPECT_LT(std::abs(e1[2] - e0[2]), 0.1 * (e1[0] - e0[0]));
+}
+
+// The stability guard: a forced substep 20x the capillary limit blows up without the guard and
+// stays finite (and below the speed limit) with it.
+TEST_P(FilmSolverTest, GuardRescuesAnUnstableStep) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    FilmSetup s = bubble();
+    s.params.gravity = {0, 0, 0};
+    const double stable = FilmSolver(GetParam(), s).limits().limit();
+    s.timeStep = 20.0 * stable;
+    s.guard = false;
+    {
+        FilmSolver f(GetParam(), s);
+        int blewAt = -1;
+        for (int k = 0; k < 30 && blewAt < 0; ++k) {
+            f.substep(s.timeStep);
+            const double v = f.diagnostics().maxSpeed;
+            if (!(v <= s.params.maxSpeed)) blewAt = k;
+        }
+        std::printf("  without guard, dt = %.3e s (20x the limit %.3e s): blew up at substep %d\n", s.timeStep,
+                    stable, blewAt);
+        EXPECT_GE(blewAt, 0);
+    }
+    s.guard = true;
+    FilmSolver f(GetParam(), s);
+    f.advanceTo(s.timeStep);
+    const FilmDiagnostics d = f.diagnostics();
+    std::printf("  with guard: t = %.4f s in %llu substeps, %d reductions, last substep %.3e s, max speed %.3e\n",
+                f.time(), static_cast<unsigned long long>(f.steps()), f.guardReductions(), f.lastSubstep(),
+                d.maxSpeed);
+    EXPECT_GT(f.guardReductions(), 0);
+    EXPECT_TRUE(std::isfinite(d.maxSpeed));
+    EXPECT_LE(d.maxSpeed, s.params.maxSpeed);
+    EXPECT_EQ(f.time(), s.timeStep);
+}
+
+// A state no step size can fix (one L particle 1 mm thick) stops with an Error that names the
+// step, the quantity and the particle.
+TEST_P(FilmSolverTest, GuardNamesTheParticleWhenItCannotRecover) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    FilmSolver f(GetParam(), bubble());
+    ParticleSet& l = f.lagrangianMutable();
+    std::vector<float> eta = l.buffer<Attr::Thickness>().toHost();
+    std::vector<int64_t> id = l.buffer<Attr::Id>().toHost();
+    eta[777] = 1e-3f;
+    l.buffer<Attr::Thickness>().copyFromHost(eta);
+    f.refresh();
+    std::string message;
+    try {
+        f.advanceTo(0.01);
+    } catch (const rime::Error& e) {
+        message = e.what();
+    }
+    std::printf("  %s\n", message.c_str());
+    EXPECT_NE(message.find("step 0"), std::string::npos);
+    EXPECT_NE(message.find("thickness"), std::string::npos);
+    EXPECT_NE(message.find("L particle id " + std::to_string(id[777])), std::string::npos);
+}
+
+// The larger root c of R = c cosh(d / c): the stable catenoid between rings of radius R at
+// z = -+d (bisection above the fold at d / c = 1.19968).
+double catenoidNeck(double R, double d) {
+    double lo = d / 1.19967864, hi = R;
+    for (int k = 0; k < 200; ++k) {
+        const double c = 0.5 * (lo + hi);
+        (c * std::cosh(d / c) > R ? hi : lo) = c;
+    }
+    return 0.5 * (lo + hi);
+}
+
+// A film spanning two rings (R = 5 cm, 5 cm apart, d/R = 0.5), started as the cylinder between
+// them, relaxes to the catenoid r = c cosh(z / c): the neck radius and every free E point's
+// radius within 2 %. Open film, no gas, gravity off, air drag 1 kg/(m^2 s) as for the ellipsoid.
+TEST_P(FilmSolverTest, CatenoidBetweenTwoRings) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    FilmSetup s;
+    s.shape = FilmSolverShape::Tube;
+    s.closed = false;
+    s.radius = 0.05f;
+    s.halfHeight = 0.025f;
+    s.eCount = 600;  // the bubble's spacing on the tube's area (half the sphere's)
+    s.lCount = 10000;
+    s.params.gravity = {0, 0, 0};
+    s.params.airDrag = 1.0;
+    const double R = s.radius, d = s.halfHeight, c = catenoidNeck(R, d);
+    FilmSolver f(GetParam(), s);
+    const double dx = f.spacing();
+    auto measure = [&](double* neck, double* worst) {
+        const auto P = f.eulerian().buffer<Attr::Position>().toHost();
+        double sum = 0;
+        int count = 0;
+        *worst = 0;
+        for (const Vec3f& x : P) {
+            const double r = std::hypot(double(x.x), double(x.y));
+            if (std::abs(x.z) < 0.3 * dx) {
+                sum += r;
+                ++count;
+            }
+            if (std::abs(x.z) < d - 0.5 * dx) *worst = std::max(*worst, std::abs(r / (c * std::cosh(x.z / c)) - 1.0));
+        }
+        *neck = sum / count;
+    };
+    double neck = 0, worst = 0;
+    measure(&neck, &worst);
+    std::printf("  analytic neck c = %.5f m (R = %.3f, d = %.3f); E %lld, L %lld, dx_E %.4f m\n", c, R, d,
+                static_cast<long long>(f.eulerian().size()), static_cast<long long>(f.lagrangian().size()), dx);
+    std::printf("  t = 0: neck %.5f m (%+.2f %%), worst point %.2f %%\n", neck, 100 * (neck / c - 1), 100 * worst);
+    for (int k = 1; k <= 15; ++k) {
+        f.advanceTo(k / 30.0);
+        if (k % 3 == 0) {
+            measure(&neck, &worst);
+            std::printf("  frame %2d (%llu substeps): neck %.5f m (%+.2f %%), worst point %.2f %%, max speed %.2e\n", k,
+                        static_cast<unsigned long long>(f.steps()), neck, 100 * (neck / c - 1), 100 * worst,
+                        f.diagnostics().maxSpeed);
+        }
+    }
+    EXPECT_NEAR(neck / c, 1.0, 0.02);
+    EXPECT_LE(worst, 0.02);
+}
+
+// An EOS with no tension left (600 K: s Rbar T Gamma = 0.090 > gamma0 = 0.073 N/m) is refused
+// at set-up with a message that says what to change.
+TEST_P(FilmSolverTest, RefusesANonPositiveSurfaceTension) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    FilmSetup s = bubble();
+    s.params.ambientTemperature = 600.0;
+    std::string message;
+    try {
+        FilmSolver f(GetParam(), s);
+    } catch (const rime::InputError& e) {
+        message = e.what();
+    }
+    std::printf("  %s\n", message.c_str());
+    EXPECT_NE(message.find("surface tension"), std::string::npos);
+    EXPECT_NE(message.find("marangoniScale"), std::string::npos);
+}
+
+RIME_INSTANTIATE_DEVICES(FilmSolverTest);
+
+// The Laplace pressure's error under refinement (E and L counts x2, x4 at the same ratio): the
+// 1.58 % at 1200 E is the curvature fit's O((h/R)^2) bias, so it should fall with h^2. One frame
+// each (the gas compresses within a few substeps).
+TEST(FilmSolverStudy, DISABLED_LaplacePressureUnderRefinement) {
+    for (const int64_t ne : {1200, 2400, 4800}) {
+        FilmSetup s = bubble();
+        s.params.gravity = {0, 0, 0};
+        s.initialExcessPressure = 0.0;
+        s.eCount = ne;
+        s.lCount = ne * 50 / 3;
+        FilmSolver f(Device::Cpu, s);
+        f.advanceTo(1.0 / 30.0);
+        const FilmDiagnostics d = f.diagnostics();
+        const Shape sh = measureShape(f);
+        const double laplace = 4.0 * d.meanSurfaceTension / sh.radius;
+        std::printf("  E %lld, L %lld (%llu substeps): p - p_out %.4f Pa, 4 gamma/R %.4f Pa (%+.2f %%), max speed %.2e\n",
+                    static_cast<long long>(ne), static_cast<long long>(s.lCount),
+                    static_cast<unsigned long long>(f.steps()), d.gasExcessPressure, laplace,
+                    100.0 * (d.gasExcessPressure / laplace - 1.0), d.maxSpeed);
+    }
+}
+
+// Where the explicit capillary step actually goes unstable: forced substeps at multiples of the
+// capillary limit, no guard, up to 40 substeps each (about 2 min).
+TEST(FilmSolverStudy, DISABLED_CapillaryStabilityBoundary) {
+    FilmSetup s = bubble();
+    s.params.gravity = {0, 0, 0};
+    s.guard = false;
+    const double limit = FilmSolver(Device::Cpu, s).limits().limit();
+    for (const double factor : {1.5, 2.0, 3.0}) {
+        s.timeStep = factor * limit;
+        FilmSolver f(Device::Cpu, s);
+        int blewAt = -1;
+        double v = 0;
+        for (int k = 0; k < 40 && blewAt < 0; ++k) {
+            f.substep(s.timeStep);
+            v = f.diagnostics().maxSpeed;
+            if (!(v <= 1.0)) blewAt = k;
+        }
+        std::printf("  %.1f x the limit (%.3e s): %s %d, max speed %.3e m/s\n", factor, s.timeStep,
+                    blewAt < 0 ? "stable through substep" : "blew up (> 1 m/s) at substep", blewAt < 0 ? 40 : blewAt,
+                    v);
+    }
+}
+
+struct Snapshot {
+    std::vector<Vec3f> eP, eV, lP, lV, lN;
+    std::vector<float> lEta, eEta;
+    double pressure = 0;
+};
+
+Snapshot run(Device d, int steps) {
+    FilmSetup s = bubble();
+    s.params.temperatureGradient = {0, 0, -300};
+    FilmSolver f(d, s);
+    for (int k = 0; k < steps; ++k) f.substep(f.limits().limit());
+    return {f.eulerian().buffer<Attr::Position>().toHost(), f.eulerian().buffer<Attr::Velocity>().toHost(),
+            f.lagrangian().buffer<Attr::Position>().toHost(), f.lagrangian().buffer<Attr::Velocity>().toHost(),
+            f.lagrangian().buffer<Attr::Normal>().toHost(),   f.lagrangian().buffer<Attr::Thickness>().toHost(),
+            f.eulerian().buffer<Attr::Thickness>().toHost(), f.diagnostics().gasExcessPressure};
+}
+
+template <typename T>
+bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+TEST(FilmSolverDeterminism, CpuBitIdenticalForOneAndTwoThreads) {
+    rime::core::setThreadCount(1);
+    const Snapshot a = run(Device::Cpu, 5);
+    rime::core::setThreadCount(2);
+    const Snapshot b = run(Device::Cpu, 5);
+    rime::core::setThreadCount(0);
+    EXPECT_TRUE(sameBits(a.eP, b.eP));
+    EXPECT_TRUE(sameBits(a.eV, b.eV));
+    EXPECT_TRUE(sameBits(a.lP, b.lP));
+    EXPECT_TRUE(sameBits(a.lV, b.lV));
+    EXPECT_TRUE(sameBits(a.lN, b.lN));
+    EXPECT_TRUE(sameBits(a.lEta, b.lEta));
+    EXPECT_TRUE(sameBits(a.eEta, b.eEta));
+    EXPECT_EQ(a.pressure, b.pressure);
+}
+
+double relDiff(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
+    double d = 0, r = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+        d += lengthSquared(a[i] - b[i]);
+        r += lengthSquared(b[i]);
+    }
+    return std::sqrt(d / r);
+}
+double relDiff(const std::vector<float>& a, const std::vector<float>& b) {
+    double d = 0, r = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+        d += double(a[i] - b[i]) * (a[i] - b[i]);
+        r += double(b[i]) * b[i];
+    }
+    return std::sqrt(d / r);
+}
+
+class FilmSolverDeviceAgreementTest : public ::testing::TestWithParam<Device> {};
+
+// Each device against the CPU after 10 substeps of a bubble with Marangoni flow: positions and
+// thickness to 1e-5, velocities and the gas pressure to 1e-3 relative (FMA contraction; the
+// Krylov iterates differ in rounding, and velocities are differences of near-balanced forces).
+TEST_P(FilmSolverDeviceAgreementTest, MatchesCpuOverManySubsteps) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    if (GetParam() == Device::Cpu) GTEST_SKIP() << "the CPU is the reference";
+    const Snapshot cpu = run(Device::Cpu, 10);
+    const Snapshot dev = run(GetParam(), 10);
+    std::printf("  E P %.2e, E v %.2e, L P %.2e, L v %.2e, L eta %.2e, pressure %.2e\n", relDiff(dev.eP, cpu.eP),
+                relDiff(dev.eV, cpu.eV), relDiff(dev.lP, cpu.lP), relDiff(dev.lV, cpu.lV),
+                relDiff(dev.lEta, cpu.lEta), std::abs(dev.pressure / cpu.pressure - 1.0));
+    EXPECT_LE(relDiff(dev.eP, cpu.eP), 1e-5);
+    EXPECT_LE(relDiff(dev.lP, cpu.lP), 1e-5);
+    EXPECT_LE(relDiff(dev.lEta, cpu.lEta), 1e-5);
+    EXPECT_LE(relDiff(dev.eV, cpu.eV), 1e-3);
+    EXPECT_LE(relDiff(dev.lV, cpu.lV), 1e-3);
+    EXPECT_NEAR(dev.pressure / cpu.pressure, 1.0, 1e-3);
+}
+
+RIME_INSTANTIATE_DEVICES(FilmSolverDeviceAgreementTest);
+
+}  // namespace
