@@ -28,7 +28,9 @@
 
 #include <cstdint>
 #include <limits>
+#include <cstddef>
 #include <string>
+#include <vector>
 
 #include "core/buffer.h"
 #include "core/device.h"
@@ -115,6 +117,14 @@ public:
     const core::Buffer<double>& lastConcentration() const { return mGammaSolved; }
 
     FilmDiagnostics diagnostics() const;
+
+    // Everything the next substep depends on (E, L, the enclosed gas, time, step count and the
+    // guard's step cut), for `rime sim --resume`: a solver restored from it continues exactly as
+    // the one that wrote it. The neighbourhoods and transfers are re-derived (deterministically)
+    // from E and L. restore() throws InputError for bytes that are not such a checkpoint or
+    // belong to another set-up (other particle counts or shape).
+    std::vector<std::byte> checkpoint() const;
+    void restore(const std::byte* bytes, std::size_t size);
 
 private:
     void updateSurface();

@@ -482,6 +482,71 @@ void declareDendrite(TableSchema& root) {
     seeds.addFloat("radius", 0.134, "Radius.").units("m").above(0).max(kMaxLength);
 }
 
+void declareFilm(TableSchema& root) {
+    TableSchema& s = root.addTable(
+        "film", "A soap film on MELP-style particles: the sparse surface set E and the dense "
+                "material set L (`rime sim`; docs/film-dynamics.md). Other commands ignore it.");
+    s.addEnum("shape", {"sphere", "ellipsoid", "dome", "catenoid"}, "sphere",
+              "\"sphere\" and \"ellipsoid\": a floating bubble; \"dome\": a hemisphere "
+              "standing on the ground plane z = center.z, its foot pinned, enclosing gas with "
+              "the ground; \"catenoid\": an open film between two rings of `radius` at "
+              "center.z ∓ half_height, which relaxes to a catenoid.");
+    s.addVec3("center", {0, 0, 0}, "Centre (dome: the centre of its foot).").units("m");
+    s.addFloat("radius", 0.05, "Sphere and dome radius; the catenoid's ring radius.")
+        .units("m")
+        .above(0)
+        .max(kMaxLength);
+    s.addVec3("semi_axes", {0.06, 0.048, 0.048}, "Ellipsoid semi-axes a, b, c.").units("m");
+    s.addFloat("half_height", 0.025, "Catenoid: each ring's distance from center.z.")
+        .units("m")
+        .above(0)
+        .max(kMaxLength);
+    s.addInt("e_count", 1200, "Surface (E) particles: geometry and the surfactant solve.")
+        .range(50, 100'000'000);
+    s.addInt("l_count", 20000, "Material (L) particles: volume, surfactant, momentum.")
+        .range(100, 1'000'000'000);
+    s.addFloat("thickness", 500e-9, "Initial film thickness η.").units("m").above(0).max(1e-4);
+    s.addFloat("concentration", 1e-7, "Initial surfactant concentration Γ (MELP's soap load).")
+        .units("mol/m2")
+        .above(0)
+        .max(1e-3);
+    s.addFloat("surface_tension", 0.07275,
+               "γ0 of the equation of state γ = γ0 − s R̄ T Γ (pure water at 20 °C).")
+        .units("N/m")
+        .above(0)
+        .max(1);
+    s.addFloat("marangoni_scale", 180,
+               "s, the Marangoni amplification: 180 makes s R̄ Γ0 pure water's "
+               "|dγ/dT| = 1.5e-4 N/(m K) (MELP uses 1000).")
+        .min(0)
+        .max(1e6);
+    s.addFloat("air_drag", 0.033, "Linear air drag per area on the velocity relative to the "
+                                  "wind (Stokes boundary layer).")
+        .units("kg/(m2 s)")
+        .min(0)
+        .max(1e6);
+    s.addVec3("wind", {0, 0, 0}, "Wind velocity.").units("m/s");
+    s.addVec3("gravity", {0, 0, -9.81}, "Gravity (drainage acts tangentially).").units("m/s2");
+    s.addFloat("ambient_temperature", 298.15, "Ambient temperature at center.")
+        .units("K")
+        .above(0)
+        .max(1e4);
+    s.addVec3("temperature_gradient", {0, 0, 0},
+              "Gradient of the ambient temperature the film relaxes to (a warm base: "
+              "negative z).")
+        .units("K/m");
+    s.addFloat("time_step", 0, "Force this substep (0: from the stability limits).")
+        .units("s")
+        .min(0)
+        .max(1);
+    s.addBool("guard", true, "Stability guard: halve the substep on non-finite or exploding "
+                             "values, stop with a message naming the particle.");
+    s.addFloat("mesh_edge", 0.004, "Edge length of the renderable film surface's mesh.")
+        .units("m")
+        .above(0)
+        .max(kMaxLength);
+}
+
 TableSchema buildRimeSchema() {
     TableSchema root("", "Keys outside any `[section]`.");
     declareTopLevel(root);
@@ -493,6 +558,7 @@ TableSchema buildRimeSchema() {
     declareRender(root);
     declareGranular(root);
     declareDendrite(root);
+    declareFilm(root);
     root.checkDefaults();
     return root;
 }

@@ -20,7 +20,7 @@ const KeySpec& key(const std::string& table, const std::string& name) {
 TEST(RimeSchema, DeclaresTheDefaultSceneSectionsInOrder) {
     EXPECT_EQ(rimeSchema().memberNames(),
               (std::vector<std::string>{"version", "scene", "scatter", "neighbours", "output",
-                                        "camera", "render", "granular", "dendrite"}));
+                                        "camera", "render", "granular", "dendrite", "film"}));
     EXPECT_EQ(rimeSchema().findTable("scatter")->memberNames(),
               (std::vector<std::string>{"shape", "count", "size", "center", "jitter", "spin"}));
     EXPECT_EQ(key("scene", "frames").kind(), ValueKind::FrameRange);
@@ -131,7 +131,8 @@ TEST(TableSchema, CheckDefaultsNamesTheBadDefault) {
 TEST(TableSchema, PathsOfKeyFindsKeysInOtherSections) {
     EXPECT_EQ(rimeSchema().pathsOfKey("count"), (std::vector<std::string>{"scatter.count"}));
     EXPECT_EQ(rimeSchema().pathsOfKey("radius"),
-              (std::vector<std::string>{"neighbours.radius", "render.glyphs.radius"}));
+              (std::vector<std::string>{"neighbours.radius", "render.glyphs.radius",
+                                        "film.radius"}));
     EXPECT_EQ(rimeSchema().pathsOfKey("version"), (std::vector<std::string>{"version"}));
     EXPECT_TRUE(rimeSchema().pathsOfKey("banana").empty());
 }

@@ -24,6 +24,7 @@
 #include "dendrite/ice_mesh.h"
 #include "dendrite/particle_solver.h"
 #include "exit_codes.h"
+#include "film_sim.h"
 #include "io/vdb.h"
 #include "options.h"
 #include "rime/version.h"
@@ -207,18 +208,24 @@ int runParticles(const scene::Scene& sc, const std::string& scenePath, const std
 
 Runner addSimCommand(CLI::App& root) {
     auto* cmd = root.add_subcommand(
-        "sim", "Simulate a scene (its [dendrite] section) and write per-frame VDB caches");
+        "sim", "Simulate a scene (its [film] or [dendrite] section) and write per-frame caches");
     struct State {
         CommonOptions common;
         std::string scene;
         std::string output;
         bool mesh = false;
         double meshThickness = 0.005;
+        bool resume = false;
     };
     auto s = std::make_shared<State>();
     cmd->add_option("scene", s->scene, "Scene file (.toml)")->required();
-    cmd->add_option("-o,--output", s->output, "Output directory (dendrite.####.vdb)")
+    cmd->add_option("-o,--output", s->output,
+                    "Output directory (dendrite.####.vdb; film_{L,E}.####.vdb, "
+                    "film_surface.####.glb)")
         ->required();
+    cmd->add_flag("--resume", s->resume,
+                  "Film: continue after the last complete frame in the output directory (its "
+                  "checkpoint film.####.ckpt), writing what an uninterrupted run writes");
     cmd->add_flag("--mesh", s->mesh,
                   "Also write the ice (zeta > 1/2) of each frame as a closed slab mesh, "
                   "DIR/ice.####.ply (for rime render's [[render.meshes]])");
@@ -232,9 +239,15 @@ Runner addSimCommand(CLI::App& root) {
         auto loaded = loadSceneForCommand(s->scene, s->common);
         if (!loaded) return kExitBadInput;
         const scene::Scene& sc = *loaded;
-        if (sc.location("dendrite").line == 0)
-            throw InputError(s->scene + ": nothing to simulate: the scene has no [dendrite] "
-                                        "section");
+        const bool film = sc.location("film").line != 0;
+        if (!film && sc.location("dendrite").line == 0)
+            throw InputError(s->scene + ": nothing to simulate: the scene has no [film] or "
+                                        "[dendrite] section");
+        if (film && sc.location("dendrite").line != 0)
+            throw InputError(s->scene + ": a scene simulates either [film] or [dendrite], not "
+                                        "both (freezing films come later)");
+        if (s->resume && !film)
+            throw InputError("sim: --resume is for [film] scenes (dendrite runs are short)");
         const core::Device device = core::parseDevice(sc.getString("scene.device"));
         core::requireDevice(device);
         std::vector<int> frames;
@@ -249,6 +262,11 @@ Runner addSimCommand(CLI::App& root) {
             throw InputError(sceneValueError(sc, "scene.frames",
                                              "frames of a simulation start at 0 or later"));
         const double frameRate = sc.getFloat("scene.frame_rate");
+        if (film) {
+            if (s->mesh) throw InputError("sim: --mesh is for dendrite scenes (films always "
+                                          "write film_surface.####.glb)");
+            return runFilmSim(sc, s->scene, s->output, device, frames, frameRate, s->resume);
+        }
         const GridSetup setup = setupFromScene(sc);
         if (sc.getString("dendrite.solver") == "particles") {
             if (s->mesh)
