@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "film/height_fit.h"
 #include "film/kernel.h"
 #include "film/neighborhood.h"
 #include "film/small_linalg.h"
@@ -105,32 +106,10 @@ void surfaceProject(core::Device d, core::Span<Vec3f> positions, core::Span<Vec3
                        static_cast<float>(nz / nl)};
         Vec3f t1, t2;
         orthonormalBasis(n0, &t1, &t2);
-        const double ih = 1.0 / h;
-        double A[6][6] = {};
-        double b[6] = {};
-        double sz = 0;
-        int count = 0;
-        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
-            const Vec3f dx = P[nb.indices[k]] - x;
-            const double w = QuinticKernel::shape(length(dx) / h);
-            if (w <= 0.0) continue;
-            const double u = dot(dx, t1) * ih, v = dot(dx, t2) * ih, z = dot(dx, n0) * ih;
-            const double phi[6] = {u * u, u * v, v * v, u, v, 1.0};
-            for (int r = 0; r < 6; ++r) {
-                for (int c = 0; c <= r; ++c) A[r][c] += w * phi[r] * phi[c];
-                b[r] += w * phi[r] * z;
-            }
-            sz += w * z;
-            ++count;
-        }
-        for (int r = 0; r < 6; ++r)
-            for (int c = r + 1; c < 6; ++c) A[r][c] = A[c][r];
-        double height = sz / sw, p = 0, q = 0;  // plane fallback: the weighted mean height
-        if (count >= 6 && choleskySolve<6>(A, b)) {
-            height = b[5];
-            p = b[3];
-            q = b[4];
-        }
+        const HeightFit fit = fitHeight(x, t1, t2, n0, P, nb.indices, nb.begin(i), nb.end(i), h);
+        // Plane fallback where the quadric fails: the weighted mean height.
+        const double height = fit.ok ? fit.c[5] : fit.weightedHeight / sw;
+        const double p = fit.ok ? fit.c[3] : 0.0, q = fit.ok ? fit.c[4] : 0.0;
         if (!pin[i]) X[i] = x + n0 * static_cast<float>(height * h);
         Nv[i] = normalize(n0 - t1 * static_cast<float>(p) - t2 * static_cast<float>(q));
     });

@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "film/height_fit.h"
 #include "film/kernel.h"
 #include "film/small_linalg.h"
 
@@ -59,25 +60,10 @@ void fitSurfaceFrames(core::Device device, core::Span<const Vec3f> positions, co
         orthonormalBasis(nn, &t1, &t2);
 
         // Quadratic height field w(u, v) in the PCA frame, coordinates in h.
-        double A[6][6] = {};
-        double b[6] = {};
-        int count = 0;
-        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
-            const Vec3f d = P[nb.indices[k]] - xa;
-            const double w = QuinticKernel::shape(length(d) / h);
-            if (w <= 0.0) continue;
-            const double u = dot(d, t1) * ih, v = dot(d, t2) * ih, z = dot(d, nn) * ih;
-            const double phi[6] = {u * u, u * v, v * v, u, v, 1.0};
-            for (int r = 0; r < 6; ++r) {
-                for (int c = 0; c <= r; ++c) A[r][c] += w * phi[r] * phi[c];
-                b[r] += w * phi[r] * z;
-            }
-            ++count;
-        }
-        for (int r = 0; r < 6; ++r)
-            for (int c = r + 1; c < 6; ++c) A[r][c] = A[c][r];
+        const HeightFit fit = fitHeight(xa, t1, t2, nn, P, nb.indices, nb.begin(i), nb.end(i), h);
         float meanCurvature = 0.0f;
-        if (count >= 6 && choleskySolve<6>(A, b)) {
+        if (fit.ok) {
+            const double* b = fit.c;
             const double wuu = 2.0 * b[0], wuv = b[1], wvv = 2.0 * b[2], p = b[3], q = b[4];
             const double g = 1.0 + p * p + q * q;
             // Mean curvature of the graph w.r.t. its upward normal (-p, -q, 1)/sqrt(g);
