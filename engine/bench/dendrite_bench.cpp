@@ -3,44 +3,20 @@
 // Kobayashi seed with noise, so the anisotropy is evaluated on a real front.
 #include <benchmark/benchmark.h>
 
-#include <cmath>
-
-#include "bench_timing.h"
-#include "core/device.h"
-#include "dendrite/grid_solver.h"
+#include "dendrite_bench_setup.h"
 
 namespace {
 
 using rime::core::Device;
 using namespace rime::dendrite;
 
-GridSetup benchSetup(int cells, bool orientation) {
-    GridSetup s;
-    s.nx = s.ny = cells;
-    s.dx = 0.03;
-    s.physics.mZeta = 1.0 / 3e-4;
-    s.physics.K = 1.6;
-    s.physics.a = 1.0;
-    s.physics.noise = 0.01;
-    s.physics.mOri = orientation ? 50.0 : 0.0;
-    s.physics.J = orientation ? 1e-4 : 0.0;
-    s.seeds = {Seed{0.0, 0.0, 0.05 * cells * s.dx}};
-    s.guardInterval = 16;
-    return s;
-}
-
 void BM_DendriteGrid(benchmark::State& state, Device d, bool orientation) {
     if (rime::bench::skipUnavailable(state, d)) return;
     const int cells = static_cast<int>(state.range(0));
-    constexpr int kSubsteps = 16;
-    GridSolver solver(d, benchSetup(cells, orientation));
-    solver.advanceTo(solver.stepInForce() * kSubsteps);  // warm-up, first allocations
-    rime::bench::timeIterations(state, d, rime::bench::noPrepare, [&] {
-        const uint64_t before = solver.substeps();
-        solver.advanceTo(solver.time() + solver.stepInForce() * kSubsteps * 0.999999);
-        benchmark::DoNotOptimize(solver.substeps() - before);
-    });
-    state.SetItemsProcessed(state.iterations() * kSubsteps * static_cast<int64_t>(cells) * cells);
+    GridSolver solver(d, rime::bench::dendriteBenchSetup(cells, orientation));
+    rime::bench::timeDendriteSubsteps(state, d, solver);
+    state.SetItemsProcessed(state.iterations() * rime::bench::kDendriteSubsteps *
+                            static_cast<int64_t>(cells) * cells);
     state.counters["cells"] = static_cast<double>(cells) * cells;
 }
 

@@ -9,6 +9,7 @@
 #include "core/parallel.h"
 #include "dendrite/grid_solver.h"
 #include "kobayashi.h"
+#include "solver_checks.h"
 #include "support/devices.h"
 
 namespace {
@@ -16,16 +17,6 @@ namespace {
 using namespace rime::dendrite;
 using rime::core::Device;
 
-class ThreadCountScope {
-public:
-    explicit ThreadCountScope(int threads) : mSaved(rime::core::threadCount()) {
-        rime::core::setThreadCount(threads);
-    }
-    ~ThreadCountScope() { rime::core::setThreadCount(mSaved); }
-
-private:
-    int mSaved;
-};
 
 double solidShare(const GridFields& f) {
     size_t solid = 0;
@@ -128,24 +119,7 @@ TEST(GridSolverCpu, BitIdenticalForOneAndTwoThreads) {
     GridSetup s = reference::kobayashiSetup(5, 80);
     s.physics.mOri = 50.0;  // exercise the orientation flow too
     s.physics.J = 1e-4;
-    GridFields one, two;
-    {
-        ThreadCountScope scope(1);
-        GridSolver solver(Device::Cpu, s);
-        solver.advanceTo(0.03);
-        one = solver.fields();
-    }
-    {
-        ThreadCountScope scope(2);
-        GridSolver solver(Device::Cpu, s);
-        solver.advanceTo(0.03);
-        two = solver.fields();
-    }
-    ASSERT_EQ(one.zeta.size(), two.zeta.size());
-    EXPECT_EQ(std::memcmp(one.zeta.data(), two.zeta.data(), one.zeta.size() * sizeof(double)), 0);
-    EXPECT_EQ(std::memcmp(one.T.data(), two.T.data(), one.T.size() * sizeof(double)), 0);
-    EXPECT_EQ(std::memcmp(one.orientation.data(), two.orientation.data(),
-                          one.orientation.size() * sizeof(double)), 0);
+    checks::expectBitIdenticalForOneAndTwoThreads<GridSolver>(s, 0.03);
 }
 
 // CPU and CUDA differ by FMA contraction only; over a short run the fields agree closely.
@@ -155,21 +129,7 @@ TEST(GridSolverCuda, AgreesWithCpu) {
     GridSetup s = reference::kobayashiSetup(6, 64);
     s.physics.mOri = 50.0;
     s.physics.J = 1e-4;
-    GridSolver cpu(Device::Cpu, s), gpu(Device::Cuda, s);
-    cpu.advanceTo(0.01);
-    gpu.advanceTo(0.01);
-    ASSERT_EQ(cpu.substeps(), gpu.substeps());
-    const GridFields a = cpu.fields(), b = gpu.fields();
-    double dz = 0, dT = 0, dO = 0;
-    for (size_t c = 0; c < a.zeta.size(); ++c) {
-        dz = std::max(dz, std::abs(a.zeta[c] - b.zeta[c]));
-        dT = std::max(dT, std::abs(a.T[c] - b.T[c]));
-        dO = std::max(dO, std::abs(a.orientation[c] - b.orientation[c]));
-    }
-    std::printf("  max |diff|: zeta %.3g, T %.3g, orientation %.3g\n", dz, dT, dO);
-    EXPECT_LT(dz, 1e-9);
-    EXPECT_LT(dT, 1e-9);
-    EXPECT_LT(dO, 1e-9);
+    checks::expectCudaAgreesWithCpu<GridSolver>(s, 0.01, 1e-9);
 }
 
 RIME_INSTANTIATE_DEVICES(GridSolverTest);

@@ -15,6 +15,7 @@
 #include "dendrite/grid_stencil.h"
 #include "dendrite/particle_solver.h"
 #include "kobayashi.h"
+#include "solver_checks.h"
 #include "support/devices.h"
 
 namespace {
@@ -22,16 +23,6 @@ namespace {
 using namespace rime::dendrite;
 using rime::core::Device;
 
-class ThreadCountScope {
-public:
-    explicit ThreadCountScope(int threads) : mSaved(rime::core::threadCount()) {
-        rime::core::setThreadCount(threads);
-    }
-    ~ThreadCountScope() { rime::core::setThreadCount(mSaved); }
-
-private:
-    int mSaved;
-};
 
 ParticleSetup particleSetup(const GridSetup& g) { return particleSetupLike(g); }
 
@@ -199,8 +190,8 @@ TEST_P(ParticleSolverTest, GuardRescuesAStepBeyondTheLimit) {
     again.advanceTo(0.02);
     ASSERT_EQ(again.substeps(), guarded.substeps());
     const ParticleFields a = guarded.fields(), b = again.fields();
-    EXPECT_EQ(std::memcmp(a.zeta.data(), b.zeta.data(), a.zeta.size() * sizeof(double)), 0);
-    EXPECT_EQ(std::memcmp(a.T.data(), b.T.data(), a.T.size() * sizeof(double)), 0);
+    EXPECT_TRUE(checks::sameBits(a.zeta, b.zeta));
+    EXPECT_TRUE(checks::sameBits(a.T, b.T));
 
     ParticleSolver automatic(GetParam(), particleSetup(g));
     automatic.advanceTo(0.02);
@@ -293,9 +284,8 @@ TEST(ParticleSolverCpu, OrientationFieldIsReadPerLatticeCell) {
     b.advanceTo(0.01);
     const ParticleFields fa = a.fields(), fb = b.fields();
     ASSERT_EQ(fa.zeta.size(), fb.zeta.size());
-    EXPECT_EQ(0, std::memcmp(fa.zeta.data(), fb.zeta.data(), fa.zeta.size() * sizeof(double)));
-    EXPECT_EQ(0, std::memcmp(fa.orientation.data(), fb.orientation.data(),
-                             fa.orientation.size() * sizeof(double)));
+    EXPECT_TRUE(checks::sameBits(fa.zeta, fb.zeta));
+    EXPECT_TRUE(checks::sameBits(fa.orientation, fb.orientation));
     field.orientation.field.pop_back();
     EXPECT_THROW(ParticleSolver(Device::Cpu, field), rime::InputError);
 }
@@ -306,24 +296,7 @@ TEST(ParticleSolverCpu, BitIdenticalForOneAndTwoThreads) {
     g.physics.J = 1e-4;
     ParticleSetup s = particleSetup(g);
     s.randomFrames = true;
-    ParticleFields one, two;
-    {
-        ThreadCountScope scope(1);
-        ParticleSolver solver(Device::Cpu, s);
-        solver.advanceTo(0.015);
-        one = solver.fields();
-    }
-    {
-        ThreadCountScope scope(2);
-        ParticleSolver solver(Device::Cpu, s);
-        solver.advanceTo(0.015);
-        two = solver.fields();
-    }
-    ASSERT_EQ(one.zeta.size(), two.zeta.size());
-    EXPECT_EQ(std::memcmp(one.zeta.data(), two.zeta.data(), one.zeta.size() * sizeof(double)), 0);
-    EXPECT_EQ(std::memcmp(one.T.data(), two.T.data(), one.T.size() * sizeof(double)), 0);
-    EXPECT_EQ(std::memcmp(one.orientation.data(), two.orientation.data(),
-                          one.orientation.size() * sizeof(double)), 0);
+    checks::expectBitIdenticalForOneAndTwoThreads<ParticleSolver>(s, 0.015);
 }
 
 // CPU and CUDA differ by FMA contraction and float kernel rounding only.
@@ -335,21 +308,7 @@ TEST(ParticleSolverCuda, AgreesWithCpu) {
     g.physics.J = 1e-4;
     ParticleSetup s = particleSetup(g);
     s.randomFrames = true;
-    ParticleSolver cpu(Device::Cpu, s), gpu(Device::Cuda, s);
-    cpu.advanceTo(0.01);
-    gpu.advanceTo(0.01);
-    ASSERT_EQ(cpu.substeps(), gpu.substeps());
-    const ParticleFields a = cpu.fields(), b = gpu.fields();
-    double dz = 0, dT = 0, dO = 0;
-    for (size_t k = 0; k < a.zeta.size(); ++k) {
-        dz = std::max(dz, std::abs(a.zeta[k] - b.zeta[k]));
-        dT = std::max(dT, std::abs(a.T[k] - b.T[k]));
-        dO = std::max(dO, std::abs(a.orientation[k] - b.orientation[k]));
-    }
-    std::printf("  max |diff|: zeta %.3g, T %.3g, orientation %.3g\n", dz, dT, dO);
-    EXPECT_LT(dz, 1e-6);
-    EXPECT_LT(dT, 1e-6);
-    EXPECT_LT(dO, 1e-6);
+    checks::expectCudaAgreesWithCpu<ParticleSolver>(s, 0.01, 1e-6);
 }
 
 RIME_INSTANTIATE_DEVICES(ParticleSolverTest);
