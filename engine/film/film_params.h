@@ -57,8 +57,22 @@ struct FilmParams {
     // --- numerics ---
     double supportFactor = 4.0;      // kernel support h = supportFactor * dx_E (MELP, [S])
     double advectiveCfl = 1.0;       // dt <= cfl * dx_E / max |v|
-    // dt <= cfl * dx_E / sqrt(2 gamma / m_n). Measured on the 1200-E bubble (no guard, 40
-    // substeps): stable at 2 (and below), blown up at 3 (FilmSolverStudy), so 1 leaves 2x.
+    // The capillary force: implicit in the normal displacement (capillary_implicit.h), or
+    // explicit (symplectic Euler, bound by the fastest resolved wave).
+    bool capillaryImplicit = true;
+    // beta of the implicit step: 1/4 is the trapezoidal rule; 0.27 damps unresolved waves
+    // (|g| ~ 0.92 per substep) and tolerates a 5 % low stiffness estimate (capillary_implicit.h).
+    double capillaryImplicitWeight = 0.33;
+    double capillaryTolerance = 1e-7;  // relative residual of the implicit solve
+    // Accuracy, implicit step: capillary waves of this wavelength and longer get at least
+    // capillaryStepsPerPeriod substeps per period (dt <= lambda / (N c), c = sqrt(2 gamma / m)).
+    // 5 cm is the l = 6 mode of a 5 cm bubble; its period is resolved in 8 substeps (the
+    // trapezoidal rule's phase error there is 5 %, longer waves less).
+    double capillaryWavelength = 0.05;  // m
+    double capillaryStepsPerPeriod = 8.0;
+    // Stability, explicit step: dt <= cfl * dx_E / sqrt(2 gamma / m_n). Measured on the 1200-E
+    // bubble (no guard, 40 substeps): stable at 2 (and below), blown up at 3 (FilmSolverStudy),
+    // so 1 leaves 2x.
     double capillaryCfl = 1.0;
     double definitenessMargin = 0.5;  // keep dt^2 k1 X Gamma* <= margin (c0 < 0 in eq. (9))
     double dilationLimit = 0.2;       // dt <= dilationLimit / max |div_s v|

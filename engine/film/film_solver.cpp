@@ -12,6 +12,7 @@
 #include "core/log.h"
 #include "core/parallel.h"
 #include "film/apic_splat.h"
+#include "film/capillary_implicit.h"
 #include "film/geometry.h"
 #include "film/kernel.h"
 #include "film/normal_forces.h"
@@ -401,6 +402,8 @@ FilmSolver::FilmSolver(core::Device device, FilmSetup setup)
     mGammaSolved = core::Buffer<double>(device, ne);
     mVn = core::Buffer<float>(device, ne);
     mVnSmooth = core::Buffer<float>(device, ne);
+    mVnStart = core::Buffer<float>(device, ne);
+    mVnMove = core::Buffer<float>(device, ne);
     mInvMass = core::Buffer<float>(device, ne);
     mUt = core::Buffer<Vec3f>(device, ne);
     mScratch = core::Buffer<Vec3f>(device, ne);
@@ -550,13 +553,37 @@ void FilmSolver::substep(double dt) {
     NormalFields nf{mE.span<Attr::Position>(),  mE.span<Attr::Normal>(),      mE.span<Attr::Velocity>(),
                     mE.span<Attr::Area>(),      mE.span<Attr::MeanCurvature>(), mE.span<Attr::Thickness>(),
                     mE.span<Attr::Temperature>(), mEConcentration.span()};
-    normalForces(d, nf, mP, dt, mVn.span(), mInvMass.span());
-    if (mSetup.closed)
-        applyGasPressure(d, mE.span<Attr::Area>(), mInvMass.span(), mGasConstant / mGasVolume, mGasVolume, mP,
-                         dt, mVn.span());
-    smoothNormalVelocity(d, nf, mESelf, static_cast<float>(mP.normalSmoothing), mVn.span(), mVnSmooth.span());
+    const bool implicitWaves = mP.capillaryImplicit;
     const bool pins = mEPinned.size() == ne;
+    const double excess = mSetup.closed ? mGasConstant / mGasVolume - mP.ambientPressure : 0.0;
+    normalForces(d, nf, mP, excess, dt, mVn.span(), mInvMass.span(), mVnStart.span());
+    if (implicitWaves) {
+        if (mCapillaryJacobian.size() != mESelf.pairCount())
+            mCapillaryJacobian = core::Buffer<float>(d, mESelf.pairCount());
+        curvatureJacobian(d, mE.span<Attr::Position>(), mE.span<Attr::Normal>(), mESelf, mCapillaryJacobian.span());
+        mLastCapillarySolve = implicitCapillary(d, nf, mESelf, mCapillaryJacobian.span(), mInvMass.span(),
+                                                pins ? mEPinned.span() : core::Span<const uint8_t>{}, mP, dt,
+                                                mVnStart.span(), mVn.span());
+    } else {
+        mLastCapillarySolve = KrylovResult{0, 0.0, true};
+    }
+    // The surface moves with (v + v') / 2 under the implicit (trapezoidal) step, v' otherwise.
+    // XSPH and the pins first, then the gas step on what will actually move (applyGasPressure):
+    // its increment is added to both.
+    if (implicitWaves) midpointVelocity(d, mVnStart.span(), mVn.span(), mVnMove.span());
+    smoothNormalVelocity(d, nf, mESelf, static_cast<float>(mP.normalSmoothing), mVn.span(), mVnSmooth.span());
     if (pins) film_solver_kernels::pinFloat(d, ne, mEPinned.data(), mVnSmooth.data());
+    float* vnMove = mVnSmooth.data();
+    if (implicitWaves) {
+        // XSPH is linear: smoothing the moving velocity keeps it the mean of the smoothed ends.
+        smoothNormalVelocity(d, nf, mESelf, static_cast<float>(mP.normalSmoothing), mVnMove.span(), mVn.span());
+        if (pins) film_solver_kernels::pinFloat(d, ne, mEPinned.data(), mVn.data());
+        vnMove = mVn.data();
+    }
+    if (mSetup.closed)
+        applyGasPressure(d, mE.span<Attr::Area>(), mInvMass.span(), mGasConstant / mGasVolume, mGasVolume, dt,
+                         mVnSmooth.span(), implicitWaves ? mVn.span() : core::Span<float>{},
+                         pins ? mEPinned.span() : core::Span<const uint8_t>{});
     // 2. Tangential dynamics: eq. (9), then eq. (1).
     const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
                               mE.span<Attr::Velocity>()};
@@ -575,11 +602,12 @@ void FilmSolver::substep(double dt) {
     }
     mMaxDilation = film_solver_kernels::updateLScalars(d, mL, mE, mESplatThickness.data(), mLToE, mP, dt);
     // 4. Advect, project L onto E's surface, redistribute E.
-    if (mSetup.closed) mGasVolume += dt * volumeFlux(d, mE.span<Attr::Area>(), mVnSmooth.span());
+    if (mSetup.closed)
+        mGasVolume += dt * volumeFlux(d, mE.span<Attr::Area>(), core::Span<const float>(vnMove, ne));
     // A free bubble's E also follow its mean (drift) velocity tangentially: with the normal
     // motion alone they slide to the lee side of a drifting bubble (docs/film-dynamics.md).
     const Vec3f drift = pins ? Vec3f{} : film_solver_kernels::meanVelocity(d, mE);
-    film_solver_kernels::advectE(d, mE, mVnSmooth.data(), drift, dt);
+    film_solver_kernels::advectE(d, mE, vnMove, drift, dt);
     film_solver_kernels::advectL(d, mL, dt);
     projectOntoSurface(d, mL.span<Attr::Position>(), mL.span<Attr::Normal>(), mE.span<Attr::Position>(), mLToE,
                        mLPinned.span());
@@ -660,11 +688,11 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
         const double dt = landingSubstep(remaining, (forced ? mSetup.timeStep : limit) * mDtScale);
         // A forced step far beyond the stability limit is cut before it can pollute the state
         // (its growth may stay inside every bound for several steps).
-        if (mSetup.guard && forced && dt > kGuardStepFactor * limit) {
+        const double stable = forced ? limits().stability() : limit;
+        if (mSetup.guard && forced && dt > kGuardStepFactor * stable) {
             std::ostringstream m;
             m << "film: step " << mStep << " (t = " << mTime << " s): the forced substep " << dt
-              << " s exceeds " << kGuardStepFactor << " x the stability limit " << limit << " s ("
-              << limits().binding() << ")";
+              << " s exceeds " << kGuardStepFactor << " x the stability limit " << stable << " s";
             reduce(m.str());
             continue;
         }
@@ -708,6 +736,14 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
                 m << "film: step " << mStep << " (t = " << mTime << " s, substep " << dt
                   << " s): the eq. (9) solve stopped at residual " << mLastSolve.residual << " after "
                   << mLastSolve.iterations << " iterations (tolerance " << mP.solverTolerance << ")";
+                failure = m.str();
+            }
+            if (failure.empty() && !mLastCapillarySolve.converged) {
+                std::ostringstream m;
+                m << "film: step " << mStep << " (t = " << mTime << " s, substep " << dt
+                  << " s): the implicit capillary solve stopped at residual " << mLastCapillarySolve.residual
+                  << " after " << mLastCapillarySolve.iterations << " iterations (tolerance "
+                  << mP.capillaryTolerance << ")";
                 failure = m.str();
             }
             if (!failure.empty()) {

@@ -5,8 +5,9 @@
 //
 // One substep, after MELP's order (freezing.md §1.5, §3.3); on entry E's geometry, the L<->E
 // neighbourhoods and the L->E transfer of the current state are up to date:
-//   1. normal forces on E (capillary 2*2 gamma H, enclosed gas implicit, drag, optional gravity),
-//      XSPH on the normal velocity;
+//   1. normal forces on E (capillary 2*2 gamma H, implicit in the displacement by default,
+//      capillary_implicit.h; enclosed gas implicit; drag, optional gravity), XSPH on the normal
+//      velocity;
 //   2. tangential solve: eq. (9) for Gamma with T(x), velocity update eq. (1);
 //   3. E -> L APIC gather (velocity, affine C); L thickness by eq. (3) with div_s v = tr C, and
 //      MELP's relaxation toward the splatted thickness; L temperature relaxes to the ambient
@@ -100,6 +101,7 @@ public:
     // The limits measured on the current state (what the next automatic substep obeys).
     StepLimits limits() const;
     const KrylovResult& lastSolve() const { return mLastSolve; }
+    const KrylovResult& lastCapillarySolve() const { return mLastCapillarySolve; }
     double spacing() const { return mSpacing; }  // dx_E
     const FilmSetup& setup() const { return mSetup; }
     core::Device device() const { return mDevice; }
@@ -141,7 +143,8 @@ private:
     Neighborhood mESelf, mLToE, mEToL;
     core::Buffer<float> mWeightSums, mEVolume, mEConcentration, mESplatThickness;
     core::Buffer<double> mGammaSolved;
-    core::Buffer<float> mVn, mVnSmooth, mInvMass;
+    core::Buffer<float> mVn, mVnSmooth, mInvMass, mVnStart, mVnMove;
+    core::Buffer<float> mCapillaryJacobian;  // per E self pair (implicit capillary step)
     core::Buffer<core::Vec3f> mUt, mScratch;
     // Fixed boundaries (Tube): pinned E and L (on the rings), and E kept out of the
     // redistribution (pinned, or within h of a ring).
@@ -153,7 +156,7 @@ private:
     double mTime = 0, mLastDt = 0, mDtScale = 1;
     uint64_t mStep = 0;
     int mReductions = 0;
-    KrylovResult mLastSolve;
+    KrylovResult mLastSolve, mLastCapillarySolve;
     // Guard checkpoint.
     ParticleSet mESave, mLSave;
     double mGasVolumeSave = 0, mMaxDilationSave = 0;

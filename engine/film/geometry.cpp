@@ -81,6 +81,67 @@ void fitSurfaceFrames(core::Device device, core::Span<const Vec3f> positions, co
     });
 }
 
+void curvatureJacobian(core::Device device, core::Span<const Vec3f> positions, core::Span<const Vec3f> normals,
+                       const Neighborhood& self, core::Span<float> jacobian) {
+    const int64_t n = positions.size();
+    if (self.targetCount() != n || normals.size() != n || jacobian.size() != self.pairCount())
+        throw Error("curvatureJacobian: sizes do not match");
+    const NeighborView nb = self.view();
+    const float h = self.radius;
+    const Vec3f* P = positions.data();
+    const Vec3f* N = normals.data();
+    float* J = jacobian.data();
+    core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t i) {
+        const Vec3f xa = P[i], na = N[i];
+        Vec3f t1, t2;
+        orthonormalBasis(na, &t1, &t2);
+        const double ih = 1.0 / h;
+        double M[6][6] = {}, heights[6] = {};
+        int count = 0;
+        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+            const Vec3f d = P[nb.indices[k]] - xa;
+            const double w = QuinticKernel::shape(length(d) / h);
+            if (w <= 0.0) continue;
+            const double u = dot(d, t1) * ih, v = dot(d, t2) * ih, z = dot(d, na) * ih;
+            const double phi[6] = {u * u, u * v, v * v, u, v, 1.0};
+            for (int r = 0; r < 6; ++r) {
+                for (int c = 0; c <= r; ++c) M[r][c] += w * phi[r] * phi[c];
+                heights[r] += w * phi[r] * z;
+            }
+            ++count;
+        }
+        for (int r = 0; r < 6; ++r)
+            for (int c = r + 1; c < 6; ++c) M[r][c] = M[c][r];
+        double M2[6][6];
+        for (int r = 0; r < 6; ++r)
+            for (int c = 0; c < 6; ++c) M2[r][c] = M[r][c];
+        double y[6] = {1.0, 0.0, 1.0, 0.0, 0.0, 0.0};
+        const bool ok = count >= 6 && choleskySolve<6>(M, y) && choleskySolve<6>(M2, heights);
+        // Holding u, v fixed misses the tangential spreading of a curved patch displaced along
+        // its normals, which lowers H by |kappa|^2 delta: dH = -(lap_s delta + |kappa|^2 delta)/2
+        // in the continuum, where the fixed-frame sum gives -(lap_s delta - |kappa|^2 delta)/2.
+        // Without it a sphere's l = 2 mode would be twice as stiff in the implicit step.
+        const double kappa2 = ok ? (4.0 * heights[0] * heights[0] + 2.0 * heights[1] * heights[1] +
+                                    4.0 * heights[2] * heights[2]) * ih * ih
+                                 : 0.0;
+        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+            const uint32_t b = nb.indices[k];
+            const Vec3f d = P[b] - xa;
+            const double w = QuinticKernel::shape(length(d) / h);
+            double jk = 0.0;
+            if (ok && w > 0.0) {
+                const double u = dot(d, t1) * ih, v = dot(d, t2) * ih;
+                const double phi[6] = {u * u, u * v, v * v, u, v, 1.0};
+                double s = 0.0;
+                for (int r = 0; r < 6; ++r) s += y[r] * phi[r];
+                jk = -s * w * static_cast<double>(dot(N[b], na)) * ih * ih;
+            }
+            if (ok && b == static_cast<uint32_t>(i)) jk -= kappa2;
+            J[k] = static_cast<float>(jk);
+        }
+    });
+}
+
 void computeAreas(core::Device device, core::Span<const Vec3f> positions,
                   core::Span<const Vec3f> normals, const Neighborhood& self, core::Span<float> area) {
     const int64_t n = positions.size();

@@ -34,6 +34,21 @@ void computeAreas(core::Device device, core::Span<const core::Vec3f> positions,
                   core::Span<const core::Vec3f> normals, const Neighborhood& self,
                   core::Span<float> area);
 
+// The linearised response of fitSurfaceFrames' mean curvature to normal displacements:
+// dH_A = sum_k jacobian[k] delta_{B_k} for small displacements delta_B n_B of the points B_k
+// listed for A (A itself included), the fit's frame held fixed. The height fit is linear in
+// the heights, so this is exact to first order: with the normal-equation matrix M_A of the
+// quadric fit in A's (final) frame and l = (1, 0, 1, 0, 0, 0) picking w_uu/2 + w_vv/2,
+//   jacobian[k] = -(1/h^2) (M_A^-1 l) . phi(u_B, v_B) W(|x_B - x_A|) (n_B . n_A)
+// (a displacement of A itself equals one of all others, opposite, which the fit's constant
+// term absorbs), and A's own entry lowered by |kappa|^2 = k1^2 + k2^2 of the fit (the
+// tangential spreading that fixed (u, v) miss; a sphere's modes then get the continuum
+// dH = -((l - 1)(l + 2) / 2R^2) delta). The implicit capillary step (normal_forces.h) solves
+// with it. Points whose fit fails get zero rows (their H is 0 there too).
+void curvatureJacobian(core::Device device, core::Span<const core::Vec3f> positions,
+                       core::Span<const core::Vec3f> normals, const Neighborhood& self,
+                       core::Span<float> jacobian);
+
 // Frames, curvature (where the set carries them) and areas of a whole set.
 void updateGeometry(ParticleSet& set, const Neighborhood& self);
 

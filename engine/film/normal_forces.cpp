@@ -19,8 +19,8 @@ struct Sum {
 
 }  // namespace
 
-void normalForces(core::Device d, const NormalFields& f, const FilmParams& p, double dt, core::Span<float> vn,
-                  core::Span<float> invMass) {
+void normalForces(core::Device d, const NormalFields& f, const FilmParams& p, double excessPressure, double dt,
+                  core::Span<float> vn, core::Span<float> invMass, core::Span<float> vStart) {
     const int64_t n = f.position.size();
     if (f.normal.size() != n || f.velocity.size() != n || f.curvature.size() != n || f.thickness.size() != n ||
         f.temperature.size() != n || f.concentration.size() != n || vn.size() != n || invMass.size() != n)
@@ -33,6 +33,7 @@ void normalForces(core::Device d, const NormalFields& f, const FilmParams& p, do
     const float* G = f.concentration.data();
     float* out = vn.data();
     float* im = invMass.data();
+    float* v0 = vStart.size() == n ? vStart.data() : nullptr;
     const double rho = p.density, gamma0 = p.surfaceTension0, sR = p.marangoniScale * p.gasConstant;
     const double airMass = p.airDensity * p.airAddedMassLength, cd = p.airDrag;
     const Vec3f g = p.gravity, w = p.wind;
@@ -42,27 +43,40 @@ void normalForces(core::Device d, const NormalFields& f, const FilmParams& p, do
         const double vNormal = dot(v[i], ni);
         const double gamma = surfaceTension(gamma0, sR, T[i], G[i]);
         const double m = rho * eta[i] + airMass;
-        double force = -4.0 * gamma * H[i] + cd * (dot(w, ni) - vNormal);
+        double force = excessPressure - 4.0 * gamma * H[i] + cd * (dot(w, ni) - vNormal);
         if (gravityOn) force += rho * eta[i] * dot(g, ni);
         out[i] = static_cast<float>(vNormal + dt * force / m);
         im[i] = static_cast<float>(1.0 / m);
+        if (v0) v0[i] = static_cast<float>(vNormal);
     });
 }
 
 double applyGasPressure(core::Device d, core::Span<const float> area, core::Span<const float> invMass,
-                        double pressure, double volume, const FilmParams& p, double dt, core::Span<float> vn) {
+                        double pressure, double volume, double dt, core::Span<float> vn,
+                        core::Span<float> vMove, core::Span<const uint8_t> pinned) {
     const int64_t n = area.size();
     const float* a = area.data();
     const float* im = invMass.data();
     float* v = vn.data();
-    const double S = volumeFlux(d, area, core::Span<const float>(vn.data(), n));
+    float* vm = vMove.size() == n ? vMove.data() : nullptr;
+    const uint8_t* pin = pinned.size() == n ? pinned.data() : nullptr;
+    const float* u = vm ? vm : v;
+    const double S = core::Reduce(
+        d, n, 0.0,
+        RIME_XPU_LAMBDA(int64_t i)->double { return pin && pin[i] ? 0.0 : static_cast<double>(a[i]) * u[i]; },
+        Sum{});
     const double Q = core::Reduce(
-        d, n, 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return static_cast<double>(a[i]) * im[i]; }, Sum{});
+        d, n, 0.0,
+        RIME_XPU_LAMBDA(int64_t i)->double { return pin && pin[i] ? 0.0 : static_cast<double>(a[i]) * im[i]; },
+        Sum{});
     const double k = pressure / volume;  // -dp/dV of the isothermal gas
-    const double pNew = (pressure - k * dt * S + k * dt * dt * Q * p.ambientPressure) / (1.0 + k * dt * dt * Q);
-    const double excess = pNew - p.ambientPressure;
+    const double pNew = pressure - k * dt * S / (1.0 + k * dt * dt * Q);
+    const double change = pNew - pressure;
     core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
-        v[i] = static_cast<float>(v[i] + dt * excess * im[i]);
+        if (pin && pin[i]) return;
+        const float dv = static_cast<float>(dt * change * im[i]);
+        v[i] += dv;
+        if (vm) vm[i] += dv;
     });
     return pNew;
 }

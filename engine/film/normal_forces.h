@@ -24,14 +24,27 @@ struct NormalFields {
     core::Span<const float> area, curvature, thickness, temperature, concentration;
 };
 
-// vn[i] = v_i . n_i + dt f_i / m_i with every force but the gas pressure; invMass[i] = 1/m_i.
-void normalForces(core::Device d, const NormalFields& f, const FilmParams& p, double dt, core::Span<float> vn,
-                  core::Span<float> invMass);
+// vn[i] = v_i . n_i + dt f_i / m_i with every force, the gas's current excess pressure
+// p - p_out included (0 for open films); invMass[i] = 1/m_i; vStart[i] = v_i . n_i (when not
+// empty).
+void normalForces(core::Device d, const NormalFields& f, const FilmParams& p, double excessPressure, double dt,
+                  core::Span<float> vn, core::Span<float> invMass, core::Span<float> vStart = {});
 
-// The implicit gas step: given p = C / V, returns p' and adds dt (p' - p_out) / m_i to vn.
+// The implicit gas step, backward Euler on the pressure change: vn (and vMove) already carry
+// the current pressure p = C / V (normalForces); this solves
+//   p' = p - (p / V) dt sum_i a_i (u_i + dt (p' - p) / m_i),  u = vMove (or vn),
+// returns p' and adds dt (p' - p) / m_i to vn and, when given, to vMove, the velocity that
+// moves the surface (the implicit capillary step's (v + v') / 2). At rest under a balanced
+// pressure nothing changes, and the gas's own stiff breathing mode (omega ~ sqrt(3 p_out /
+// (R m)) ~ 1e4 rad/s for 5 cm) is damped under either capillary step. Under the explicit step
+// this is exactly backward Euler on p (the earlier form, v' = v* + dt (p' - p_out) / m).
 // Sums in double in a fixed order.
+// Pinned points (`pinned`, may be empty) neither count in the sums nor get the increment: the
+// volume the step assumes is then exactly the volume the surface sweeps (the caller moves it
+// with vMove, or vn, as returned), which keeps the stiff gas loop backward Euler.
 double applyGasPressure(core::Device d, core::Span<const float> area, core::Span<const float> invMass,
-                        double pressure, double volume, const FilmParams& p, double dt, core::Span<float> vn);
+                        double pressure, double volume, double dt, core::Span<float> vn,
+                        core::Span<float> vMove = {}, core::Span<const uint8_t> pinned = {});
 
 // XSPH on the normal velocity, vn_i += alpha sum_j a_j (vn_j - vn_i) W-bar_ij (MELP's
 // XSPH_V_Norm = 0.1): damps the sub-stencil modes that the curvature fit cannot see.

@@ -12,12 +12,17 @@ namespace rime::film {
 
 using core::Vec3f;
 
-double StepLimits::limit() const { return std::min({advective, capillary, definite, dilation, maximum}); }
+double StepLimits::limit() const {
+    return std::min({advective, capillary, accuracy, definite, dilation, maximum});
+}
+
+double StepLimits::stability() const { return std::min({advective, capillary, definite, dilation}); }
 
 const char* StepLimits::binding() const {
     const double l = limit();
     if (l == advective) return "advective CFL";
     if (l == capillary) return "capillary-wave CFL";
+    if (l == accuracy) return "capillary-wave accuracy";
     if (l == definite) return "eq. (9) definiteness";
     if (l == dilation) return "dilation";
     return "maximum step";
@@ -27,7 +32,11 @@ StepLimits stepLimits(const FilmParams& p, const StepInputs& in) {
     const double inf = std::numeric_limits<double>::infinity();
     StepLimits s;
     s.advective = in.maxSpeed > 0 ? p.advectiveCfl * in.spacing / in.maxSpeed : inf;
-    s.capillary = in.capillarySpeed > 0 ? p.capillaryCfl * in.spacing / in.capillarySpeed : inf;
+    const bool waves = in.capillarySpeed > 0;
+    s.capillary = waves && !p.capillaryImplicit ? p.capillaryCfl * in.spacing / in.capillarySpeed : inf;
+    s.accuracy = waves && p.capillaryImplicit
+                     ? p.capillaryWavelength / (p.capillaryStepsPerPeriod * in.capillarySpeed)
+                     : inf;
     s.definite = in.definitenessRate > 0 ? std::sqrt(p.definitenessMargin / in.definitenessRate) : inf;
     s.dilation = in.maxDilation > 0 ? p.dilationLimit / in.maxDilation : inf;
     s.maximum = p.maxStep;

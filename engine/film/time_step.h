@@ -7,6 +7,9 @@
 //               Euler is stable while omega dt < 2; the curvature fit's stencil passes wave
 //               numbers up to ~3/h, i.e. omega dt = 0.75 cfl_c at h = 4 dx_E; measured: stable
 //               at cfl_c = 2, unstable at 3 on the 1200-E bubble)
+//               (explicit capillary only; the implicit step has none)
+//   accuracy    lambda / (N c)                    implicit capillary: waves of wavelength
+//               >= capillaryWavelength get capillaryStepsPerPeriod substeps a period
 //   definite    sqrt(margin / max(k1 Gamma* X))   eq. (9) stays definite (c0 < 0 everywhere);
 //               the known stall of the Krylov solve is on indefinite systems (docs/film.md)
 //   dilation    dilationLimit / max|div_s v|      eq. (3) keeps eta positive and smooth
@@ -24,8 +27,11 @@
 namespace rime::film {
 
 struct StepLimits {
-    double advective = 0, capillary = 0, definite = 0, dilation = 0, maximum = 0;
+    double advective = 0, capillary = 0, accuracy = 0, definite = 0, dilation = 0, maximum = 0;
     double limit() const;
+    // The smallest of the stability limits (all but accuracy and maximum): what the guard
+    // holds a forced substep to.
+    double stability() const;
     const char* binding() const;  // the name of the smallest
 };
 

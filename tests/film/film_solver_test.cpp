@@ -366,12 +366,72 @@ TEST_P(FilmSolverTest, WindPushesTheBubbleDownwind) {
     EXPECT_LT(std::abs(e1[2] - e0[2]), 0.1 * (e1[0] - e0[0]));
 }
 
-// The stability guard: a forced substep 20x the capillary limit blows up without the guard and
-// stays finite (and below the speed limit) with it.
+// The implicit capillary step against the explicit one on a wobbling bubble (a 5.5 x 5 x 5 cm
+// ellipsoid, default drag, gravity off). At the explicit step's stability limit both steps
+// must give the same aspect history within 15 % of the initial excess (the explicit step
+// itself moves by 14 % when halved: XSPH and the surfactant solve act per substep). At 3.4x
+// that limit (2 substeps a frame) the explicit step blows up, and the implicit one relaxes the
+// bubble toward a sphere (more damped: the wobble's omega dt is 0.7 there).
+TEST_P(FilmSolverTest, ImplicitCapillaryStepIsConsistentAndStableBeyondTheExplicitLimit) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    FilmSetup s = bubble();
+    s.shape = FilmSolverShape::Ellipsoid;
+    s.semiAxes = {0.055f, 0.05f, 0.05f};
+    s.params.gravity = {0, 0, 0};
+    s.guard = false;
+    FilmSetup explicitSetup = s;
+    explicitSetup.params.capillaryImplicit = false;
+    const double cfl = FilmSolver(GetParam(), explicitSetup).limits().capillary;
+    const double frame = 1.0 / 30.0;
+    // Aspect excess at frames 0..frames; NaN from the first frame with a speed beyond the limit.
+    auto history = [&](FilmSetup setup, double dt, int frames) {
+        setup.timeStep = dt;
+        FilmSolver f(GetParam(), setup);
+        std::vector<double> a{measureShape(f).aspect - 1.0};
+        for (int k = 1; k <= frames; ++k) {
+            if (!std::isfinite(a.back())) {
+                a.push_back(a.back());
+                continue;
+            }
+            f.advanceTo(k * frame);
+            const double v = f.diagnostics().maxSpeed;
+            a.push_back(v <= s.params.maxSpeed ? measureShape(f).aspect - 1.0 : std::nan(""));
+        }
+        return a;
+    };
+    const std::vector<double> ref = history(explicitSetup, cfl, 4);
+    const std::vector<double> same = history(s, cfl, 4);
+    const std::vector<double> big = history(s, frame / 2.0, 8);
+    const std::vector<double> bigExplicit = history(explicitSetup, frame / 2.0, 8);
+    std::printf("  explicit limit %.3e s, large step %.3e s (%.1fx)\n", cfl, frame / 2.0, frame / 2.0 / cfl);
+    double worst = 0;
+    for (size_t k = 0; k < big.size(); ++k) {
+        if (k < ref.size()) {
+            std::printf("  frame %zu: aspect excess at the explicit limit: explicit %+.4f implicit %+.4f; "
+                        "at the large step: implicit %+.4f explicit %+.4f\n",
+                        k, ref[k], same[k], big[k], bigExplicit[k]);
+            worst = std::max(worst, std::abs(same[k] - ref[k]));
+        } else {
+            std::printf("  frame %zu: at the large step: implicit %+.4f explicit %+.4f\n", k, big[k], bigExplicit[k]);
+        }
+    }
+    std::printf("  worst |implicit - explicit| at the explicit limit %.4f of the initial %.4f\n", worst, ref[0]);
+    EXPECT_LE(worst, 0.15 * ref[0]);
+    EXPECT_TRUE(std::isnan(bigExplicit.back()));
+    for (const double a : big) {
+        EXPECT_TRUE(std::isfinite(a));
+        EXPECT_LE(a, big[0] + 1e-3);
+    }
+    EXPECT_LE(big.back(), 0.5 * big[0]);
+}
+
+// The stability guard: a forced substep 20x the capillary limit of the explicit step blows up
+// without the guard and stays finite (and below the speed limit) with it.
 TEST_P(FilmSolverTest, GuardRescuesAnUnstableStep) {
     RIME_REQUIRE_DEVICE(GetParam());
     FilmSetup s = bubble();
     s.params.gravity = {0, 0, 0};
+    s.params.capillaryImplicit = false;
     const double stable = FilmSolver(GetParam(), s).limits().limit();
     s.timeStep = 20.0 * stable;
     s.guard = false;
@@ -554,10 +614,47 @@ struct Snapshot {
     double pressure = 0;
 };
 
-Snapshot run(Device d, int steps) {
+// The scenes of scenes/film/ (their [film] tables; the sizes are the scenes' 1200 E / 20000 L,
+// the catenoid's 600 / 10000 on its half-sphere area).
+enum class Scene { Sphere, Ellipsoid, Dome, Catenoid };
+constexpr Scene kScenes[] = {Scene::Sphere, Scene::Ellipsoid, Scene::Dome, Scene::Catenoid};
+const char* sceneName(Scene k) {
+    switch (k) {
+        case Scene::Sphere: return "floating bubble (sphere)";
+        case Scene::Ellipsoid: return "floating bubble (ellipsoid)";
+        case Scene::Dome: return "swaying dome in wind";
+        case Scene::Catenoid: return "catenoid";
+    }
+    return "";
+}
+
+FilmSetup sceneSetup(Scene k) {
     FilmSetup s = bubble();
-    s.params.temperatureGradient = {0, 0, -300};
-    FilmSolver f(d, s);
+    switch (k) {
+        case Scene::Sphere: s.params.temperatureGradient = {0, 0, -300}; break;
+        case Scene::Ellipsoid:
+            s.shape = FilmSolverShape::Ellipsoid;
+            s.semiAxes = {0.06f, 0.048f, 0.048f};
+            s.params.airDrag = 0.2;
+            break;
+        case Scene::Dome:
+            s.shape = FilmSolverShape::Dome;
+            s.params.wind = {0.5f, 0, 0};
+            s.params.temperatureGradient = {0, 0, -300};
+            break;
+        case Scene::Catenoid:
+            s.shape = FilmSolverShape::Tube;
+            s.closed = false;
+            s.halfHeight = 0.025f;
+            s.eCount = 600;
+            s.lCount = 10000;
+            break;
+    }
+    return s;
+}
+
+Snapshot run(Device d, int steps, Scene scene = Scene::Sphere) {
+    FilmSolver f(d, sceneSetup(scene));
     for (int k = 0; k < steps; ++k) f.substep(f.limits().limit());
     return {f.eulerian().buffer<Attr::Position>().toHost(), f.eulerian().buffer<Attr::Velocity>().toHost(),
             f.lagrangian().buffer<Attr::Position>().toHost(), f.lagrangian().buffer<Attr::Velocity>().toHost(),
@@ -570,11 +667,14 @@ bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
 }
 
+// Every scene, 5 substeps.
 TEST(FilmSolverDeterminism, CpuBitIdenticalForOneAndTwoThreads) {
+    for (const Scene scene : kScenes) {
+    SCOPED_TRACE(sceneName(scene));
     rime::core::setThreadCount(1);
-    const Snapshot a = run(Device::Cpu, 5);
+    const Snapshot a = run(Device::Cpu, 5, scene);
     rime::core::setThreadCount(2);
-    const Snapshot b = run(Device::Cpu, 5);
+    const Snapshot b = run(Device::Cpu, 5, scene);
     rime::core::setThreadCount(0);
     EXPECT_TRUE(sameBits(a.eP, b.eP));
     EXPECT_TRUE(sameBits(a.eV, b.eV));
@@ -584,6 +684,7 @@ TEST(FilmSolverDeterminism, CpuBitIdenticalForOneAndTwoThreads) {
     EXPECT_TRUE(sameBits(a.lEta, b.lEta));
     EXPECT_TRUE(sameBits(a.eEta, b.eEta));
     EXPECT_EQ(a.pressure, b.pressure);
+    }
 }
 
 double relDiff(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
@@ -605,23 +706,43 @@ double relDiff(const std::vector<float>& a, const std::vector<float>& b) {
 
 class FilmSolverDeviceAgreementTest : public ::testing::TestWithParam<Device> {};
 
-// Each device against the CPU after 10 substeps of a bubble with Marangoni flow: positions and
-// thickness to 1e-5, velocities and the gas pressure to 1e-3 relative (FMA contraction; the
-// Krylov iterates differ in rounding, and velocities are differences of near-balanced forces).
-TEST_P(FilmSolverDeviceAgreementTest, MatchesCpuOverManySubsteps) {
+// Each device against the CPU after 30 substeps of every scene: per particle, positions and
+// thickness to 1e-4 and velocities to 1e-2 relative (L2 over the set; FMA contraction and the
+// Krylov iterates' rounding, grown over the substeps; velocities are differences of
+// near-balanced forces), and the scene statistics (mean L thickness, RMS L speed, the gas
+// pressure) to 1e-3.
+TEST_P(FilmSolverDeviceAgreementTest, MatchesCpuOverManySubstepsOnEveryScene) {
     RIME_REQUIRE_DEVICE(GetParam());
     if (GetParam() == Device::Cpu) GTEST_SKIP() << "the CPU is the reference";
-    const Snapshot cpu = run(Device::Cpu, 10);
-    const Snapshot dev = run(GetParam(), 10);
-    std::printf("  E P %.2e, E v %.2e, L P %.2e, L v %.2e, L eta %.2e, pressure %.2e\n", relDiff(dev.eP, cpu.eP),
-                relDiff(dev.eV, cpu.eV), relDiff(dev.lP, cpu.lP), relDiff(dev.lV, cpu.lV),
-                relDiff(dev.lEta, cpu.lEta), std::abs(dev.pressure / cpu.pressure - 1.0));
-    EXPECT_LE(relDiff(dev.eP, cpu.eP), 1e-5);
-    EXPECT_LE(relDiff(dev.lP, cpu.lP), 1e-5);
-    EXPECT_LE(relDiff(dev.lEta, cpu.lEta), 1e-5);
-    EXPECT_LE(relDiff(dev.eV, cpu.eV), 1e-3);
-    EXPECT_LE(relDiff(dev.lV, cpu.lV), 1e-3);
-    EXPECT_NEAR(dev.pressure / cpu.pressure, 1.0, 1e-3);
+    auto meanOf = [](const std::vector<float>& a) {
+        double m = 0;
+        for (const float x : a) m += x;
+        return m / static_cast<double>(a.size());
+    };
+    auto rmsOf = [](const std::vector<Vec3f>& a) {
+        double m = 0;
+        for (const Vec3f& x : a) m += lengthSquared(x);
+        return std::sqrt(m / static_cast<double>(a.size()));
+    };
+    for (const Scene scene : kScenes) {
+        SCOPED_TRACE(sceneName(scene));
+        const Snapshot cpu = run(Device::Cpu, 30, scene);
+        const Snapshot dev = run(GetParam(), 30, scene);
+        const double eta = meanOf(dev.lEta) / meanOf(cpu.lEta) - 1.0, speed = rmsOf(dev.lV) / rmsOf(cpu.lV) - 1.0;
+        const double pressure = cpu.pressure != 0.0 ? dev.pressure / cpu.pressure - 1.0 : 0.0;
+        std::printf("  %s: E P %.2e, E v %.2e, L P %.2e, L v %.2e, L eta %.2e; mean eta %+.1e, RMS speed %+.1e, "
+                    "pressure %+.1e\n",
+                    sceneName(scene), relDiff(dev.eP, cpu.eP), relDiff(dev.eV, cpu.eV), relDiff(dev.lP, cpu.lP),
+                    relDiff(dev.lV, cpu.lV), relDiff(dev.lEta, cpu.lEta), eta, speed, pressure);
+        EXPECT_LE(relDiff(dev.eP, cpu.eP), 1e-4);
+        EXPECT_LE(relDiff(dev.lP, cpu.lP), 1e-4);
+        EXPECT_LE(relDiff(dev.lEta, cpu.lEta), 1e-4);
+        EXPECT_LE(relDiff(dev.eV, cpu.eV), 1e-2);
+        EXPECT_LE(relDiff(dev.lV, cpu.lV), 1e-2);
+        EXPECT_LE(std::abs(eta), 1e-3);
+        EXPECT_LE(std::abs(speed), 1e-3);
+        EXPECT_LE(std::abs(pressure), 1e-3);
+    }
 }
 
 RIME_INSTANTIATE_DEVICES(FilmSolverDeviceAgreementTest);

@@ -5,7 +5,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <utility>
+#include <vector>
+
+#include "core/buffer.h"
+#include "film/geometry.h"
 
 #include "film_test_util.h"
 #include "support/devices.h"
@@ -72,6 +77,73 @@ TEST_P(FilmGeometryTest, SphereNormalsCurvatureAreas) {
         EXPECT_LE(e.normalRms, 1e-3);
         EXPECT_LE(e.frameOrtho, 1e-5);
         EXPECT_LE(e.areaTotal, 0.01);
+    }
+}
+
+// The curvature Jacobian of the implicit capillary step against finite differences of the fit
+// itself on spheres of 1200 (MELP's E) and 20000 points: normal displacements delta n of a smooth l = 2 mode, a
+// shorter l = 8 mode and point-to-point noise, small enough (1e-2 dx) to be linear and large enough for float positions. The l = 2
+// response is also the continuum's, dH = +(l - 1)(l + 2) delta / 2R^2 (poles pushed out bend
+// more).
+TEST_P(FilmGeometryTest, CurvatureJacobianPredictsTheFittedCurvatureChange) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    for (const int64_t n : {int64_t{1200}, int64_t{20000}}) {
+    rime::film::testing::SurfaceFixture base =
+        rime::film::testing::makeSphere(SetKind::E, GetParam(), n, kR, 4.0f);
+    const auto P = base.set.buffer<Attr::Position>().toHost();
+    const auto N = base.set.buffer<Attr::Normal>().toHost();
+    const auto H0 = base.set.buffer<Attr::MeanCurvature>().toHost();
+    rime::core::Buffer<float> J(GetParam(), base.self.pairCount());
+    curvatureJacobian(GetParam(), base.set.span<Attr::Position>(), base.set.span<Attr::Normal>(), base.self, J.span());
+    const auto Jh = J.toHost();
+    const auto off = base.self.offsets.toHost();
+    const auto idx = base.self.indices.toHost();
+    const double eps = 1e-2 * rime::film::testing::sphereSpacing(n, kR);
+    for (const int mode : {2, 8, -1}) {
+        std::vector<double> delta(P.size());
+        for (size_t i = 0; i < P.size(); ++i) {
+            const double c = P[i].z / kR;
+            if (mode == 2) delta[i] = eps * 0.5 * (3.0 * c * c - 1.0);
+            else if (mode == 8) delta[i] = eps * std::cos(8.0 * std::acos(std::fmax(-1.0, std::fmin(1.0, c))));
+            else delta[i] = eps * (((i * 2654435761u) >> 7) % 1000 / 500.0 - 1.0);
+        }
+        rime::film::testing::SurfaceFixture moved(SetKind::E, GetParam());
+        moved.set.resize(static_cast<int64_t>(P.size()));
+        moved.set.zero();
+        std::vector<Vec3f> Pm(P.size());
+        for (size_t i = 0; i < P.size(); ++i) Pm[i] = P[i] + N[i] * static_cast<float>(delta[i]);
+        moved.set.buffer<Attr::Position>().copyFromHost(Pm);
+        moved.set.buffer<Attr::Normal>().copyFromHost(N);
+        moved.finish(base.h);
+        const auto H1 = moved.set.buffer<Attr::MeanCurvature>().toHost();
+        L2 err, cont;
+        double pa = 0.0, aa = 0.0;
+        for (size_t i = 0; i < P.size(); ++i) {
+            double pred = 0.0;
+            for (uint64_t k = off[i]; k < off[i + 1]; ++k) pred += Jh[k] * delta[idx[k]];
+            const double actual = static_cast<double>(H1[i]) - H0[i];
+            err.add(1.0, pred - actual, actual);
+            pa += pred * actual;
+            aa += actual * actual;
+            if (mode == 2) cont.add(1.0, pred - 2.0 * delta[i] / (kR * kR), 2.0 * delta[i] / (kR * kR));
+        }
+        std::printf("  n = %lld, mode %s: |J delta - dH| / |dH| = %.3e, projection <J delta, dH> / |dH|^2 = %.3f",
+                    static_cast<long long>(n), mode < 0 ? "noise" : std::to_string(mode).c_str(), err.relative(), pa / aa);
+        if (mode == 2) std::printf(", against the continuum +2 delta / R^2: %.3e", cont.relative());
+        std::printf("\n");
+        // What J misses is O((h kappa)^2): the tangential spreading of a non-uniform displacement
+        // (only its uniform part is in J), 17 % of the stiff response at h = 0.41 R. J is below
+        // the fit's stiffness there, which capillaryImplicitWeight's margin covers.
+        if (n == 1200) {
+            EXPECT_LE(err.relative(), 0.12);
+            EXPECT_GE(pa / aa, 0.85);
+        } else {
+            // (The l = 2 difference there, 4 %, is the fit's float noise on a dH 20x smaller.)
+            EXPECT_LE(err.relative(), 0.05);
+            EXPECT_GE(pa / aa, 0.98);
+        }
+        if (mode == 2) EXPECT_LE(cont.relative(), n == 1200 ? 0.1 : 0.01);
+    }
     }
 }
 

@@ -1,0 +1,98 @@
+// Compiled by nvcc in CUDA builds (every film/*.cpp is an XPU source).
+#include "film/capillary_implicit.h"
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "film/tangential.h"
+
+namespace rime::film {
+
+namespace {
+
+// y = x + c (J x) on free rows, y = x on pinned ones.
+class CapillarySystem : public LinearOperator {
+public:
+    CapillarySystem(core::Device d, NeighborView nb, const float* jacobian, const double* c, const uint8_t* pinned)
+        : mDevice(d), mNb(nb), mJ(jacobian), mC(c), mPinned(pinned) {}
+    void apply(const core::Buffer<double>& xBuf, core::Buffer<double>& yBuf) const override {
+        const NeighborView nb = mNb;
+        const float* J = mJ;
+        const double* c = mC;
+        const uint8_t* pin = mPinned;
+        const double* x = xBuf.data();
+        double* y = yBuf.data();
+        core::ParallelFor(mDevice, nb.targetCount, RIME_XPU_LAMBDA(int64_t i) {
+            if (pin && pin[i]) {
+                y[i] = x[i];
+                return;
+            }
+            double s = 0.0;
+            for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) s += static_cast<double>(J[k]) * x[nb.indices[k]];
+            y[i] = x[i] + c[i] * s;
+        });
+    }
+
+private:
+    core::Device mDevice;
+    NeighborView mNb;
+    const float* mJ;
+    const double* mC;
+    const uint8_t* mPinned;
+};
+
+}  // namespace
+
+KrylovResult implicitCapillary(core::Device d, const NormalFields& f, const Neighborhood& self,
+                               core::Span<const float> jacobian, core::Span<const float> invMass,
+                               core::Span<const uint8_t> pinned, const FilmParams& p, double dt,
+                               core::Span<const float> vStart, core::Span<float> vn) {
+    const int64_t n = vn.size();
+    if (self.targetCount() != n || jacobian.size() != self.pairCount() || invMass.size() != n ||
+        vStart.size() != n || f.temperature.size() != n || f.concentration.size() != n)
+        throw Error("implicitCapillary: sizes do not match");
+    const NeighborView nb = self.view();
+    const float* J = jacobian.data();
+    const float* im = invMass.data();
+    const float* T = f.temperature.data();
+    const float* G = f.concentration.data();
+    const float* v0 = vStart.data();
+    const uint8_t* pin = pinned.size() == n ? pinned.data() : nullptr;
+    float* v = vn.data();
+    core::Buffer<double> c(d, n), rhs(d, n), x(d, n);
+    double* cd = c.data();
+    double* b = rhs.data();
+    double* xd = x.data();
+    const double gamma0 = p.surfaceTension0, sR = p.marangoniScale * p.gasConstant;
+    const double scale = 4.0 * p.capillaryImplicitWeight * dt * dt;
+    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+        cd[i] = scale * surfaceTension(gamma0, sR, T[i], G[i]) * im[i];
+    });
+    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+        if (pin && pin[i]) {
+            b[i] = 0.0;
+            xd[i] = 0.0;
+            return;
+        }
+        double s = 0.0;
+        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) s += static_cast<double>(J[k]) * v0[nb.indices[k]];
+        b[i] = static_cast<double>(v[i]) - cd[i] * s;
+        xd[i] = v[i];  // v* is a good first guess: the implicit part is a correction
+    });
+    const CapillarySystem A(d, nb, J, cd, pin);
+    KrylovOptions options;
+    options.tolerance = p.capillaryTolerance;
+    options.maxIterations = p.solverMaxIterations;
+    const KrylovResult result = bicgstab(d, A, rhs, x, options);
+    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) { v[i] = static_cast<float>(xd[i]); });
+    return result;
+}
+
+void midpointVelocity(core::Device d, core::Span<const float> vStart, core::Span<const float> vn,
+                      core::Span<float> out) {
+    const float* a = vStart.data();
+    const float* b = vn.data();
+    float* o = out.data();
+    core::ParallelFor(d, out.size(), RIME_XPU_LAMBDA(int64_t i) { o[i] = 0.5f * (a[i] + b[i]); });
+}
+
+}  // namespace rime::film

@@ -1,0 +1,38 @@
+// The capillary force implicit in the normal displacement, so that a substep is not bound by
+// the fastest capillary wave the E spacing resolves (the explicit limit dx_E / sqrt(2 gamma/m)
+// takes 71 substeps a frame at 120k E). Linearised about the current surface, the force
+// -4 gamma H(x + delta n) = -4 gamma H(x) - 4 gamma J delta, with J = dH/d(delta) the height
+// fit's own curvature Jacobian (geometry.h's curvatureJacobian), so the implicit stiffness is
+// the explicit force's, wave number by wave number. The step, per unit area,
+//   m (v' - v) = dt f(x) - 4 gamma beta dt^2 J (v + v')     x' = x + dt (v + v') / 2
+// is the trapezoidal rule (exactly energy-conserving) at beta = 1/4; beta a little above it
+// damps the waves the step does not resolve (|g| ~ 0.92 per substep for omega dt >> 1 at
+// beta = 0.27, and 0.9988 at omega dt = 0.25) and keeps it stable when J underestimates the
+// true stiffness by up to 5 % (docs/film-dynamics.md, "Implicit capillary step").
+// Rows of pinned points are v' = 0. The system (I + c J) v' = v* - c J v, c = 4 beta gamma
+// dt^2 / m, is solved with BiCGSTAB to FilmParams::capillaryTolerance.
+#pragma once
+
+#include "core/buffer.h"
+#include "core/device.h"
+#include "core/span.h"
+#include "film/film_params.h"
+#include "film/krylov.h"
+#include "film/neighborhood.h"
+#include "film/normal_forces.h"
+
+namespace rime::film {
+
+// vn holds v* = v + dt f(x) / m (normalForces' output) on entry and v' on exit; vStart is the
+// normal velocity v at the start of the substep; jacobian is per pair of `self`. `pinned` may
+// be empty.
+KrylovResult implicitCapillary(core::Device d, const NormalFields& f, const Neighborhood& self,
+                               core::Span<const float> jacobian, core::Span<const float> invMass,
+                               core::Span<const uint8_t> pinned, const FilmParams& p, double dt,
+                               core::Span<const float> vStart, core::Span<float> vn);
+
+// (vStart + vn) / 2 into out: the normal velocity that moves the surface over the substep.
+void midpointVelocity(core::Device d, core::Span<const float> vStart, core::Span<const float> vn,
+                      core::Span<float> out);
+
+}  // namespace rime::film
