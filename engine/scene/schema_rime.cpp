@@ -535,6 +535,16 @@ void declareFilm(TableSchema& root) {
               "Gradient of the ambient temperature the film relaxes to (a warm base: "
               "negative z).")
         .units("K/m");
+    s.addEnum("capillary_step", {"implicit", "explicit"}, "implicit",
+              "The capillary force: \"implicit\" in the normal displacement (no capillary "
+              "stability limit; substeps from capillary_wavelength), or \"explicit\" (bound by "
+              "the fastest wave the E spacing resolves).");
+    s.addFloat("capillary_wavelength", 0.05,
+               "Implicit step: capillary waves this long and longer get 8 substeps a period "
+               "(5 cm: the l = 6 mode of a 5 cm bubble). Shorter: more substeps, finer wobble.")
+        .units("m")
+        .above(0)
+        .max(kMaxLength);
     s.addFloat("time_step", 0, "Force this substep (0: from the stability limits).")
         .units("s")
         .min(0)

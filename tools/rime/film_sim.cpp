@@ -74,6 +74,8 @@ film::FilmSetup filmSetupFromScene(const scene::Scene& sc) {
     p.ambientTemperature = sc.getFloat("film.ambient_temperature");
     p.temperatureGradient = toFloat(sc.getVec3("film.temperature_gradient"));
     p.referencePoint = s.center;
+    p.capillaryImplicit = sc.getString("film.capillary_step") == "implicit";
+    p.capillaryWavelength = sc.getFloat("film.capillary_wavelength");
     return s;
 }
 
