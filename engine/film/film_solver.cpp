@@ -19,6 +19,7 @@
 #include "film/projection.h"
 #include "film/redistribute.h"
 #include "film/sampling.h"
+#include "film/shapes.h"
 #include "film/small_linalg.h"
 #include "film/tangential.h"
 #include "film/transfer.h"
@@ -312,6 +313,68 @@ core::Buffer<uint8_t> footMask(const ParticleSet& set, Vec3f c, double margin) {
     return core::Buffer<uint8_t>::fromHost(set.device(), m);
 }
 
+// The star's frame as film/shapes.h's parametric star.
+FilmShape starShape(const FilmSetup& s) {
+    return FilmShape::star(s.radius, s.innerRadius, {s.center.x, s.center.y, s.center.z});
+}
+
+// A flat star spanning its frame: points ON the frame (each of its 10 edges cut into segments of
+// about the lattice constant, the corners included) and film/shapes.h's clipped hexagonal
+// lattice inside it, less the lattice points within half a lattice constant of the frame (the
+// clipped lattice stops anywhere up to a row short of the outline, so on its own it would leave
+// the frame bare, the film's edge free). About n points (the interior count is corrected a few
+// times for the points dropped); normals +z. Returns the lattice's row spacing.
+double sampleStar(ParticleSet& set, int64_t n, const FilmShape& star) {
+    const double area = star.area();
+    const std::vector<Vec3d> corners = starFrameCorners(star);
+    auto lattice = [&](int64_t count) { return std::sqrt(2.0 * area / (std::sqrt(3.0) * static_cast<double>(count))); };
+    const double edge = length(corners[1] - corners[0]);
+    const int64_t perEdge = std::max<int64_t>(1, std::llround(edge / lattice(n)));
+    std::vector<Vec3f> P;
+    for (size_t k = 0; k < corners.size(); ++k) {
+        const Vec3d a = corners[k], b = corners[(k + 1) % corners.size()];
+        for (int64_t j = 0; j < perEdge; ++j) {
+            const Vec3d x = a + (b - a) * (static_cast<double>(j) / static_cast<double>(perEdge));
+            P.push_back({static_cast<float>(x.x), static_cast<float>(x.y), static_cast<float>(x.z)});
+        }
+    }
+    const int64_t onFrame = static_cast<int64_t>(P.size());
+    if (n - onFrame < onFrame)
+        throw InputError("film: " + std::to_string(n) + " particles cannot resolve the star (" +
+                         std::to_string(onFrame) + " of them on the frame): use more");
+    std::vector<Vec3f> inside;
+    double a = lattice(n - onFrame);
+    for (int64_t want = n - onFrame, pass = 0; pass < 4; ++pass) {
+        const ShapeSample sample = sampleShape(star, want);
+        a = lattice(want);
+        inside.clear();
+        for (const Vec3f& x : sample.positions)
+            if (starFrameDistance(star, {x.x, x.y, x.z}) < -0.5 * a) inside.push_back(x);
+        const int64_t missing = n - onFrame - static_cast<int64_t>(inside.size());
+        if (missing == 0) break;
+        want += missing;
+    }
+    P.insert(P.end(), inside.begin(), inside.end());
+    std::vector<Vec3f> N(P.size(), Vec3f{0.0f, 0.0f, 1.0f});
+    std::vector<int64_t> id(P.size());
+    for (size_t i = 0; i < id.size(); ++i) id[i] = static_cast<int64_t>(i);
+    set.resize(static_cast<int64_t>(P.size()));
+    set.zero();
+    set.buffer<Attr::Position>().copyFromHost(P);
+    set.buffer<Attr::Normal>().copyFromHost(N);
+    set.buffer<Attr::Id>().copyFromHost(id);
+    return 0.5 * std::sqrt(3.0) * a;
+}
+
+// 1 where the in-plane distance to the star's frame is below margin (inside or out).
+core::Buffer<uint8_t> frameMask(const ParticleSet& set, const FilmShape& star, double margin) {
+    const std::vector<Vec3f> P = set.buffer<Attr::Position>().toHost();
+    std::vector<uint8_t> m(P.size());
+    for (size_t i = 0; i < P.size(); ++i)
+        m[i] = std::abs(starFrameDistance(star, {P[i].x, P[i].y, P[i].z})) < margin ? 1 : 0;
+    return core::Buffer<uint8_t>::fromHost(set.device(), m);
+}
+
 // 1 where |z - c.z| > d - margin (on a ring, or near one).
 core::Buffer<uint8_t> ringMask(const ParticleSet& set, Vec3f c, double d, double margin) {
     const std::vector<Vec3f> P = set.buffer<Attr::Position>().toHost();
@@ -337,6 +400,12 @@ void validate(const FilmSetup& s) {
     if (!(s.timeStep >= 0)) fail("time step must be >= 0");
     if (s.shape == FilmSolverShape::Tube && (s.closed || !(s.radius > 0) || !(s.halfHeight > 0)))
         fail("a tube is open (closed = false) with positive radius and half height");
+    if (s.shape == FilmSolverShape::Star) {
+        if (!(s.radius > 0) || !(s.innerRadius > 0 && s.innerRadius < s.radius))
+            fail("a star needs 0 < inner radius < radius, got inner radius " + std::to_string(s.innerRadius) +
+                 " m and radius " + std::to_string(s.radius) + " m");
+        if (s.closed) fail("a star is an open film in its frame (closed = false): it encloses no gas");
+    }
     const FilmParams& p = s.params;
     if (!(p.density > 0) || !(p.surfaceTension0 > 0) || !(p.supportFactor >= 2))
         fail("density and surface tension must be positive, support factor >= 2");
@@ -362,6 +431,11 @@ FilmSolver::FilmSolver(core::Device device, FilmSetup setup)
         eRow = sampleTube(mE, s.eCount, s.radius, s.halfHeight, s.center);
         lRow = sampleTube(mL, s.lCount, s.radius, s.halfHeight, s.center);
         meanRadius = std::sqrt(s.radius * s.halfHeight);  // 4 pi r^2 = the tube's area
+    } else if (s.shape == FilmSolverShape::Star) {
+        const FilmShape star = starShape(s);
+        eRow = sampleStar(mE, s.eCount, star);
+        lRow = sampleStar(mL, s.lCount, star);
+        meanRadius = std::sqrt(star.area() / (4.0 * M_PI));  // 4 pi r^2 = the star's area
     } else if (s.shape == FilmSolverShape::Sphere) {
         sampleFibonacciSphere(mE, s.eCount, s.radius, s.center);
         sampleFibonacciSphere(mL, s.lCount, s.radius, s.center);
@@ -393,6 +467,13 @@ FilmSolver::FilmSolver(core::Device device, FilmSetup setup)
         mLPinned = footMask(mL, s.center, 0.25 * lRow);
         mEFrozen = footMask(mE, s.center, mH);
         mVolumeAboutCenter = true;
+    } else if (s.shape == FilmSolverShape::Star) {
+        // The frame's points lie on it and the lattice's at least half a lattice constant
+        // inside, so a quarter row pins exactly the frame.
+        const FilmShape star = starShape(s);
+        mEPinned = frameMask(mE, star, 0.25 * eRow);
+        mLPinned = frameMask(mL, star, 0.25 * lRow);
+        mEFrozen = frameMask(mE, star, mH);
     }
     mWeightSums = core::Buffer<float>(device, mL.size());
     mEVolume = core::Buffer<float>(device, ne);

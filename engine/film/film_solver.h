@@ -1,5 +1,5 @@
 // The thin-film simulator: a film (a closed bubble, a dome on the ground, a film between two
-// rings; FilmSolverShape) on MELP-style particles, the sparse
+// rings, a flat star in a wire frame; FilmSolverShape) on MELP-style particles, the sparse
 // surface set E (geometry, forces, the eq. (9) solve) and the dense material set L (volume,
 // surfactant, momentum, thickness, temperature). docs/film-dynamics.md describes the step.
 //
@@ -48,9 +48,13 @@ namespace rime::film {
 // Sphere and Ellipsoid are closed bubbles; Tube is an open film on a cylinder of `radius`
 // between two coaxial rings at center.z -+ halfHeight (axis z) that hold it: the particles on
 // the rings are pinned (a catenoid forms between them). Dome is a hemisphere of `radius` on the
-// ground plane z = center.z with its foot pinned, enclosing gas with the ground (closed).
+// ground plane z = center.z with its foot pinned, enclosing gas with the ground (closed). Star
+// is an open flat 5-point star in the plane z = center.z spanning a star-shaped wire frame
+// (tips at `radius`, the first along +y, notches at `innerRadius`; film/shapes.h's
+// FilmShape::star): the particles on the frame are pinned (docs/film-star.md).
 // (Not film/shapes.h's FilmShape, the scenes' parametric shapes: FilmSolver samples its own.)
-enum class FilmSolverShape { Sphere, Ellipsoid, Tube, Dome };
+// The order is the checkpoint's shape tag: append only.
+enum class FilmSolverShape { Sphere, Ellipsoid, Tube, Dome, Star };
 
 struct FilmSetup {
     FilmParams params;
@@ -59,11 +63,14 @@ struct FilmSetup {
     float radius = 0.05f;                       // m, sphere
     core::Vec3f semiAxes{0.05f, 0.05f, 0.05f};  // m, ellipsoid about `center`
     float halfHeight = 0.025f;                  // m, tube: the rings' distance from center.z
+    // m, star: the notch radius (0 < innerRadius < radius). 0.019 is a regular pentagram's
+    // 0.382 radius (notches on the lines joining the tips) at the default 5 cm radius.
+    float innerRadius = 0.019f;
     int64_t eCount = 1200;                      // MELP's bubble
     int64_t lCount = 20000;
     double thickness = 500e-9;    // initial eta, m (MELP)
     double concentration = 1e-7;  // initial Gamma, mol/m^2 (MELP)
-    bool closed = true;           // encloses gas (p V = const); must be false for a Tube
+    bool closed = true;           // encloses gas (p V = const); must be false for a Tube, Star
     // p - p_out of the gas at the start; NaN: 4 gamma / R of the sphere with the same volume
     // (the equilibrium of a spherical bubble).
     double initialExcessPressure = std::numeric_limits<double>::quiet_NaN();
@@ -143,8 +150,8 @@ private:
     core::Buffer<double> mGammaSolved;
     core::Buffer<float> mVn, mVnSmooth, mInvMass;
     core::Buffer<core::Vec3f> mUt, mScratch;
-    // Fixed boundaries (Tube): pinned E and L (on the rings), and E kept out of the
-    // redistribution (pinned, or within h of a ring).
+    // Fixed boundaries (Tube, Dome, Star): pinned E and L (on the rings, the foot, the frame),
+    // and E kept out of the redistribution (pinned, or within h of the boundary).
     core::Buffer<uint8_t> mEPinned, mLPinned, mEFrozen;
     bool mVolumeAboutCenter = false;  // Dome: the gas volume about a point on the ground
     double mGasConstant = 0;  // p V of the enclosed gas, J

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <span>
 
 #include "core/error.h"
@@ -613,6 +614,26 @@ std::string FilmShape::describe() const {
             return "star outer " + num(radius) + " m, inner " + num(innerRadius) + " m";
     }
     return "?";
+}
+
+std::vector<Vec3d> starFrameCorners(const FilmShape& star) {
+    if (star.kind != ShapeKind::Star) throw InputError("starFrameCorners: " + star.describe() + " is not a star");
+    return starOutline(star, 1.0);
+}
+
+double starFrameDistance(const FilmShape& star, Vec3d p) {
+    const std::vector<Vec3d> v = starFrameCorners(star);
+    double best = std::numeric_limits<double>::infinity();
+    bool inside = false;
+    for (std::size_t k = 0, j = v.size() - 1; k < v.size(); j = k++) {
+        const Vec3d a = v[j], b = v[k];
+        const double ex = b.x - a.x, ey = b.y - a.y, px = p.x - a.x, py = p.y - a.y;
+        const double t = std::clamp((px * ex + py * ey) / (ex * ex + ey * ey), 0.0, 1.0);
+        best = std::min(best, std::hypot(px - t * ex, py - t * ey));
+        // Even-odd crossing of the ray toward +x.
+        if ((a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) * ex / ey) inside = !inside;
+    }
+    return inside ? -best : best;
 }
 
 ShapeSample sampleShape(const FilmShape& shape, int64_t n) {

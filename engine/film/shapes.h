@@ -71,6 +71,17 @@ struct FilmShape {
     std::string describe() const;
 };
 
+// ---- The star's frame (its outline in the plane z = center.z)
+
+// The 10 corners of the star's outline, alternating tip (outer radius, the
+// first along +y) and notch (inner radius), counter-clockwise. Throws
+// InputError for a shape that is not a star.
+std::vector<core::Vec3d> starFrameCorners(const FilmShape& star);
+
+// Signed in-plane distance of p (its z ignored) to the star's outline:
+// negative inside, positive outside (m).
+double starFrameDistance(const FilmShape& star, core::Vec3d p);
+
 // ---- Samples
 
 struct ShapeSample {

@@ -486,13 +486,17 @@ void declareFilm(TableSchema& root) {
     TableSchema& s = root.addTable(
         "film", "A soap film on MELP-style particles: the sparse surface set E and the dense "
                 "material set L (`rime sim`; docs/film-dynamics.md). Other commands ignore it.");
-    s.addEnum("shape", {"sphere", "ellipsoid", "dome", "catenoid"}, "sphere",
+    s.addEnum("shape", {"sphere", "ellipsoid", "dome", "catenoid", "star"}, "sphere",
               "\"sphere\" and \"ellipsoid\": a floating bubble; \"dome\": a hemisphere "
               "standing on the ground plane z = center.z, its foot pinned, enclosing gas with "
               "the ground; \"catenoid\": an open film between two rings of `radius` at "
-              "center.z ∓ half_height, which relaxes to a catenoid.");
+              "center.z ∓ half_height, which relaxes to a catenoid; \"star\": an open flat "
+              "5-point star in the plane z = center.z spanning a star-shaped wire frame (tips "
+              "at `radius`, the first along +y, notches at inner_radius), pinned on the frame "
+              "(docs/film-star.md).");
     s.addVec3("center", {0, 0, 0}, "Centre (dome: the centre of its foot).").units("m");
-    s.addFloat("radius", 0.05, "Sphere and dome radius; the catenoid's ring radius.")
+    s.addFloat("radius", 0.05, "Sphere and dome radius; the catenoid's ring radius; the star's "
+                               "tip radius.")
         .units("m")
         .above(0)
         .max(kMaxLength);
@@ -500,6 +504,11 @@ void declareFilm(TableSchema& root) {
     s.addFloat("half_height", 0.025, "Catenoid: each ring's distance from center.z.")
         .units("m")
         .above(0)
+        .max(kMaxLength);
+    s.addFloat("inner_radius", 0, "Star: the radius of its 5 notches, below radius (0: a "
+                                   "regular pentagram's, 0.382 radius).")
+        .units("m")
+        .min(0)
         .max(kMaxLength);
     s.addInt("e_count", 1200, "Surface (E) particles: geometry and the surfactant solve.")
         .range(50, 100'000'000);

@@ -34,6 +34,9 @@ core::Vec3f toFloat(const core::Vec3d& v) {
     return {static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)};
 }
 
+// A regular pentagram's notch / tip radius: cos 72 / cos 36 = (3 - sqrt 5) / 2.
+constexpr double kPentagramInnerRatio = 0.3819660112501051;
+
 film::FilmSetup filmSetupFromScene(const scene::Scene& sc) {
     film::FilmSetup s;
     const std::string shape = sc.getString("film.shape");
@@ -56,6 +59,16 @@ film::FilmSetup filmSetupFromScene(const scene::Scene& sc) {
                 sc, "film.half_height",
                 "the rings are too far apart for a film to span them: 2 half_height must be "
                 "at most 1.3255 radius (" + std::to_string(0.66275 * s.radius) + " m)"));
+    } else if (shape == "star") {
+        s.shape = film::FilmSolverShape::Star;
+        s.closed = false;
+        // 0: a regular pentagram's notches (on the lines joining the tips), 0.382 radius.
+        const double inner = sc.getFloat("film.inner_radius");
+        s.innerRadius = static_cast<float>(inner > 0 ? inner : kPentagramInnerRatio * s.radius);
+        if (!(s.innerRadius < s.radius))
+            throw InputError(sceneValueError(sc, "film.inner_radius",
+                                             "the star's notches must lie inside its tips: inner_radius "
+                                             "must be below radius (" + std::to_string(s.radius) + " m)"));
     } else {
         s.shape = film::FilmSolverShape::Sphere;
     }
@@ -87,6 +100,7 @@ film::FilmShape renderShape(const film::FilmSetup& s) {
         case film::FilmSolverShape::Dome: return film::FilmShape::dome(s.radius, s.radius, c);
         case film::FilmSolverShape::Tube:
             return film::FilmShape::catenoid(s.radius, 2.0 * s.halfHeight, c);
+        case film::FilmSolverShape::Star: return film::FilmShape::star(s.radius, s.innerRadius, c);
         default: return film::FilmShape::sphere(s.radius, c);
     }
 }

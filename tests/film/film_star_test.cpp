@@ -1,0 +1,389 @@
+// FilmSolver's 5-point star film in a star-shaped wire frame (FilmSolverShape::Star, issue 5's
+// Table 1 scene): the sample covers the frame, the frame holds (pinned E and L stay put, the
+// film stays inside its outline), the L amounts are conserved, a uniform normal load bulges the
+// film in its direction with the deflection largest inside and ~0 at the frame, CPU results do
+// not depend on the thread count, bad inputs are refused, and CUDA agrees with the CPU.
+// Measured numbers are printed (docs/film-star.md quotes them).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "film/film_solver.h"
+#include "film/shapes.h"
+#include "support/devices.h"
+
+namespace {
+
+using rime::core::Device;
+using rime::core::Vec3d;
+using rime::core::Vec3f;
+using namespace rime::film;
+
+// The scene's star (scenes/film/star_frame.toml) at half its particle counts: a regular
+// pentagram of 5 cm tips, 1.9 cm notches, spacing 2.2 mm (the bubble test's 1200 E on a third of
+// the bubble's area would be 4x slower to step).
+FilmSetup star() {
+    FilmSetup s;
+    s.shape = FilmSolverShape::Star;
+    s.closed = false;
+    s.radius = 0.05f;
+    s.innerRadius = 0.019f;
+    s.eCount = 600;
+    s.lCount = 10000;
+    s.params.gravity = {0, 0, 0};
+    return s;
+}
+
+// scenes/film/star_frame.toml's loads: air blown up through the frame (1 m/s, the flat plate's
+// linearised drag 0.7 kg/(m^2 s)), gravity -z (normal to the frame: it drains the bulged cap
+// toward the wire), 300 K/m along x (Marangoni flow toward -x).
+FilmSetup loaded(FilmSetup s) {
+    s.params.wind = {0.0f, 0.0f, 1.0f};
+    s.params.airDrag = 0.7;
+    s.params.gravity = {0.0f, 0.0f, -9.81f};
+    s.params.temperatureGradient = {300.0f, 0.0f, 0.0f};
+    return s;
+}
+
+FilmShape frameOf(const FilmSetup& s) {
+    return FilmShape::star(s.radius, s.innerRadius, {s.center.x, s.center.y, s.center.z});
+}
+
+double frameDistance(const FilmShape& frame, const Vec3f& x) { return starFrameDistance(frame, {x.x, x.y, x.z}); }
+
+// Indices of the particles on the frame (float rounding of the exact outline points).
+std::vector<size_t> onFrame(const FilmShape& frame, const std::vector<Vec3f>& P) {
+    std::vector<size_t> out;
+    for (size_t i = 0; i < P.size(); ++i)
+        if (std::abs(frameDistance(frame, P[i])) < 1e-7) out.push_back(i);
+    return out;
+}
+
+template <typename T>
+bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+class FilmStarTest : public ::testing::TestWithParam<Device> {};
+
+// The frame is covered: every one of the 10 corners carries an E and an L particle, consecutive
+// frame particles (in polar order along each edge) are at most ~1 lattice constant apart, and
+// the first interior points are at least half a lattice constant inside (so the quarter-row pin
+// margin takes exactly the frame's points). Normals +z, counts near the request.
+TEST_P(FilmStarTest, SampleCoversTheFrame) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    const FilmSetup s = star();
+    const FilmShape frame = frameOf(s);
+    FilmSolver f(GetParam(), s);
+    const std::vector<Vec3d> corners = starFrameCorners(frame);
+    for (const ParticleSet* set : {&f.eulerian(), &f.lagrangian()}) {
+        const auto P = set->buffer<Attr::Position>().toHost();
+        const auto N = set->buffer<Attr::Normal>().toHost();
+        const std::vector<size_t> rim = onFrame(frame, P);
+        const double lattice = std::sqrt(2.0 * frame.area() / (std::sqrt(3.0) * double(P.size())));
+        int cornersHit = 0;
+        for (const Vec3d& c : corners) {
+            bool hit = false;
+            for (size_t i : rim) hit |= std::hypot(P[i].x - c.x, P[i].y - c.y) < 1e-7;
+            cornersHit += hit;
+        }
+        // Along each edge the frame points are equally spaced from corner to corner.
+        double maxGap = 0;
+        for (size_t k = 0; k < corners.size(); ++k) {
+            const Vec3d a = corners[k], b = corners[(k + 1) % corners.size()];
+            const double len = std::hypot(b.x - a.x, b.y - a.y);
+            std::vector<double> t;
+            for (size_t i : rim) {
+                const double u = ((P[i].x - a.x) * (b.x - a.x) + (P[i].y - a.y) * (b.y - a.y)) / len;
+                const double off = std::abs((P[i].x - a.x) * (b.y - a.y) - (P[i].y - a.y) * (b.x - a.x)) / len;
+                if (off < 1e-7 && u > -1e-7 && u < len + 1e-7) t.push_back(u);
+            }
+            std::sort(t.begin(), t.end());
+            ASSERT_GE(t.size(), 2u);
+            EXPECT_NEAR(t.front(), 0.0, 1e-7);
+            EXPECT_NEAR(t.back(), len, 1e-7);
+            for (size_t j = 1; j < t.size(); ++j) maxGap = std::max(maxGap, t[j] - t[j - 1]);
+        }
+        double innermostGap = 1e9;
+        for (size_t i = 0; i < P.size(); ++i) {
+            const double d = frameDistance(frame, P[i]);
+            if (std::abs(d) >= 1e-7) innermostGap = std::min(innermostGap, -d);
+            EXPECT_EQ(N[i].z, 1.0f);
+        }
+        std::printf("  %s: %zu particles (asked %lld), %zu on the frame, %d of 10 corners, lattice %.3e m, "
+                    "frame gap max %.3e m, closest interior point %.3e m inside\n",
+                    set == &f.eulerian() ? "E" : "L", P.size(),
+                    static_cast<long long>(set == &f.eulerian() ? s.eCount : s.lCount), rim.size(), cornersHit,
+                    lattice, maxGap, innermostGap);
+        EXPECT_EQ(cornersHit, 10);
+        EXPECT_LE(maxGap, 1.2 * lattice);
+        EXPECT_GE(innermostGap, 0.45 * lattice);
+        const double count = double(set == &f.eulerian() ? s.eCount : s.lCount);
+        EXPECT_NEAR(double(P.size()) / count, 1.0, 0.01);
+    }
+    // The spacing follows from the star's area.
+    EXPECT_NEAR(f.spacing(), std::sqrt(frame.area() / double(f.eulerian().size())), 1e-12);
+}
+
+// The scene's loads for its 12 rendered frames, with the guard: the frame's E and L keep their
+// positions bit for bit, no E leaves the outline, and L stays within half an L lattice constant
+// of it. L is not confined by a wall: an L particle next to the frame gathers its velocity from
+// the E on the inner side only, so it can drift across the outline (docs/film-star.md measures
+// it: 1.1e-4 m by frame 12, growing to 4.8e-4 m by frame 24; FilmStarStudy.LeakOverTime).
+TEST_P(FilmStarTest, TheFrameHolds) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    const FilmSetup s = loaded(star());
+    const FilmShape frame = frameOf(s);
+    FilmSolver f(GetParam(), s);
+    const auto e0 = f.eulerian().buffer<Attr::Position>().toHost();
+    const auto l0 = f.lagrangian().buffer<Attr::Position>().toHost();
+    const std::vector<size_t> eRim = onFrame(frame, e0), lRim = onFrame(frame, l0);
+    f.advanceTo(12.0 / 30.0);
+    const auto e1 = f.eulerian().buffer<Attr::Position>().toHost();
+    const auto l1 = f.lagrangian().buffer<Attr::Position>().toHost();
+    size_t eMoved = 0, lMoved = 0;
+    for (size_t i : eRim) eMoved += std::memcmp(&e0[i], &e1[i], sizeof(Vec3f)) != 0;
+    for (size_t i : lRim) lMoved += std::memcmp(&l0[i], &l1[i], sizeof(Vec3f)) != 0;
+    double eOut = -1, lOut = -1, zMax = 0, lTravel = 0;
+    for (const Vec3f& x : e1) eOut = std::max(eOut, frameDistance(frame, x)), zMax = std::max(zMax, double(x.z));
+    int lOutside = 0;
+    for (size_t i = 0; i < l1.size(); ++i) {
+        const double d = frameDistance(frame, l1[i]);
+        lOut = std::max(lOut, d);
+        lOutside += d > 1e-6;
+        lTravel = std::max(lTravel, double(length(l1[i] - l0[i])));
+    }
+    const double lLattice = std::sqrt(2.0 * frame.area() / (std::sqrt(3.0) * double(l1.size())));
+    std::printf("  t = %.3f s (%llu substeps, %d guard cuts): frame E %zu (%zu moved), frame L %zu (%zu moved); "
+                "max outside the frame E %.2e m, L %.2e m (%d L beyond 1e-6 m; L lattice %.2e m, dx_E %.2e m); "
+                "max z %.3e m; max L travel %.3e m\n",
+                f.time(), static_cast<unsigned long long>(f.steps()), f.guardReductions(), eRim.size(), eMoved,
+                lRim.size(), lMoved, eOut, lOut, lOutside, lLattice, f.spacing(), zMax, lTravel);
+    EXPECT_GT(eRim.size(), 100u);
+    EXPECT_GT(lRim.size(), 400u);
+    EXPECT_EQ(eMoved, 0u);
+    EXPECT_EQ(lMoved, 0u);
+    // E moves only normally (and is not redistributed within h of the frame): float rounding.
+    EXPECT_LE(eOut, 1e-6);
+    EXPECT_LE(lOut, 0.5 * lLattice);
+    EXPECT_GT(zMax, 1e-3);    // the wind did bulge it
+    EXPECT_GT(lTravel, 1e-4);  // and the liquid did flow
+}
+
+// Volume and surfactant live on L: both totals (double, fixed order) to 1e-10 relative per
+// substep over 30 substeps of the loaded star (wind, drainage, Marangoni flow).
+TEST_P(FilmStarTest, ConservesVolumeAndSurfactant) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    const FilmSetup s = loaded(star());
+    FilmSolver f(GetParam(), s);
+    const FilmDiagnostics d0 = f.diagnostics();
+    double worstV = 0, worstS = 0, worstSplat = 0, prevV = d0.liquidVolume, prevS = d0.surfactantAmount;
+    double elapsed = 0;
+    for (int k = 0; k < 30; ++k) {
+        f.substep(f.limits().limit());
+        elapsed += f.lastSubstep();
+        const FilmDiagnostics d = f.diagnostics();
+        worstV = std::max(worstV, std::abs(d.liquidVolume / prevV - 1.0));
+        worstS = std::max(worstS, std::abs(d.surfactantAmount / prevS - 1.0));
+        worstSplat = std::max(worstSplat, std::abs(d.splattedVolume / d.liquidVolume - 1.0));
+        prevV = d.liquidVolume;
+        prevS = d.surfactantAmount;
+    }
+    const FilmDiagnostics d = f.diagnostics();
+    std::printf("  30 substeps, %.4e s, max speed %.3e m/s: per-step change volume %.2e, surfactant %.2e; "
+                "whole run %.2e, %.2e; splat vs L %.2e\n",
+                elapsed, d.maxSpeed, worstV, worstS, d.liquidVolume / d0.liquidVolume - 1.0,
+                d.surfactantAmount / d0.surfactantAmount - 1.0, worstSplat);
+    EXPECT_GT(d.maxSpeed, 1e-3);  // the film did move
+    EXPECT_LE(worstV, 1e-10);
+    EXPECT_LE(worstS, 1e-10);
+    EXPECT_LE(std::abs(d.liquidVolume / d0.liquidVolume - 1.0), 1e-10);
+    EXPECT_LE(std::abs(d.surfactantAmount / d0.surfactantAmount - 1.0), 1e-10);
+    EXPECT_LE(worstSplat, 1e-6);
+}
+
+// A uniform normal load (wind through the frame, +z or -z; no gravity, uniform T) bulges the
+// film in the load's direction: every E particle deflects that way (or stays), the pinned ones
+// not at all, and the deflection grows from the frame inward: the mean over the core (more than
+// 0.6 notch radii inside) is several times the mean over the unpinned E within 2 dx_E of the
+// frame, and the largest deflection lies in the core.
+TEST_P(FilmStarTest, UniformLoadBulgesTheInterior) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    for (const float w : {1.0f, -1.0f}) {
+        FilmSetup s = star();
+        s.params.wind = {0.0f, 0.0f, w};
+        s.params.airDrag = 0.7;
+        const FilmShape frame = frameOf(s);
+        FilmSolver f(GetParam(), s);
+        const auto P0 = f.eulerian().buffer<Attr::Position>().toHost();
+        f.advanceTo(6.0 / 30.0);
+        const auto P = f.eulerian().buffer<Attr::Position>().toHost();
+        const double band = 2.0 * f.spacing(), core = 0.6 * s.innerRadius;
+        double against = 0, pinnedMax = 0, bandSum = 0, coreSum = 0, maxDepth = 0, atMax = 0;
+        int inBand = 0, inner = 0;
+        for (size_t i = 0; i < P.size(); ++i) {
+            const double dz = (P[i].z - s.center.z) * (w > 0 ? 1.0 : -1.0);
+            const double depth = -frameDistance(frame, P[i]);
+            against = std::min(against, dz);
+            if (std::abs(frameDistance(frame, P0[i])) < 1e-7)
+                pinnedMax = std::max(pinnedMax, std::abs(dz));
+            else if (depth < band)
+                bandSum += dz, ++inBand;
+            if (depth > core) coreSum += dz, ++inner;
+            if (dz > atMax) atMax = dz, maxDepth = depth;
+        }
+        const double bandMean = bandSum / inBand, coreMean = coreSum / inner;
+        std::printf("  wind %+.0f m/s z, t = %.3f s (%llu substeps): deflection along the load: core mean %.3e m "
+                    "(%d E), unpinned within 2 dx_E mean %.3e m (%d E), pinned max %.1e m, most against %.2e m, max %.3e m "
+                    "at %.2e m inside (notch radius %.3f m)\n",
+                    w, f.time(), static_cast<unsigned long long>(f.steps()), coreMean, inner, bandMean, inBand,
+                    pinnedMax, against, atMax, maxDepth, s.innerRadius);
+        EXPECT_GT(coreMean, 1e-4);
+        EXPECT_GT(coreMean, 3.0 * bandMean);
+        EXPECT_EQ(pinnedMax, 0.0);
+        EXPECT_GE(against, -1e-6);
+        EXPECT_GT(maxDepth, core);  // the largest deflection lies in the core
+    }
+}
+
+
+// How far L drifts across the frame over the scene's 36 frames (docs/film-star.md).
+TEST(FilmStarStudy, DISABLED_LeakOverTime) {
+    const FilmSetup s = loaded(star());
+    const FilmShape frame = frameOf(s);
+    FilmSolver f(Device::Cpu, s);
+    for (int k = 1; k <= 36; ++k) {
+        f.advanceTo(k / 30.0);
+        if (k % 3) continue;
+        const auto L = f.lagrangian().buffer<Attr::Position>().toHost();
+        const auto eta = f.lagrangian().buffer<Attr::Thickness>().toHost();
+        double worst = -1, etaMax = 0;
+        size_t wi = 0;
+        int n5 = 0, n4 = 0;
+        for (size_t i = 0; i < L.size(); ++i) {
+            const double d = frameDistance(frame, L[i]);
+            if (d > worst) worst = d, wi = i;
+            n5 += d > 1e-5;
+            n4 += d > 1e-4;
+            etaMax = std::max(etaMax, double(eta[i]));
+        }
+        double zMax = 0;
+        for (const Vec3f& x : f.eulerian().buffer<Attr::Position>().toHost()) zMax = std::max(zMax, double(x.z));
+        std::printf("  frame %d (%llu substeps): L worst outside %.3e m at (%.4f, %.4f), %d beyond 10 um, "
+                    "%d beyond 100 um; max L eta %.3e m; max E z %.3e m\n",
+                    k, static_cast<unsigned long long>(f.steps()), worst, L[wi].x, L[wi].y, n5, n4, etaMax, zMax);
+    }
+}
+
+RIME_INSTANTIATE_DEVICES(FilmStarTest);
+
+struct Snapshot {
+    std::vector<Vec3f> eP, eV, lP, lV, lN;
+    std::vector<float> lEta, eEta;
+};
+
+Snapshot run(Device d, int steps) {
+    const FilmSetup s = loaded(star());
+    FilmSolver f(d, s);
+    for (int k = 0; k < steps; ++k) f.substep(f.limits().limit());
+    return {f.eulerian().buffer<Attr::Position>().toHost(), f.eulerian().buffer<Attr::Velocity>().toHost(),
+            f.lagrangian().buffer<Attr::Position>().toHost(), f.lagrangian().buffer<Attr::Velocity>().toHost(),
+            f.lagrangian().buffer<Attr::Normal>().toHost(),   f.lagrangian().buffer<Attr::Thickness>().toHost(),
+            f.eulerian().buffer<Attr::Thickness>().toHost()};
+}
+
+TEST(FilmStarDeterminism, CpuBitIdenticalForOneAndTwoThreads) {
+    rime::core::setThreadCount(1);
+    const Snapshot a = run(Device::Cpu, 5);
+    rime::core::setThreadCount(2);
+    const Snapshot b = run(Device::Cpu, 5);
+    rime::core::setThreadCount(0);
+    EXPECT_TRUE(sameBits(a.eP, b.eP));
+    EXPECT_TRUE(sameBits(a.eV, b.eV));
+    EXPECT_TRUE(sameBits(a.lP, b.lP));
+    EXPECT_TRUE(sameBits(a.lV, b.lV));
+    EXPECT_TRUE(sameBits(a.lN, b.lN));
+    EXPECT_TRUE(sameBits(a.lEta, b.lEta));
+    EXPECT_TRUE(sameBits(a.eEta, b.eEta));
+    // Not trivially: the film moved in those 5 substeps.
+    EXPECT_FALSE(sameBits(a.eP, FilmSolver(Device::Cpu, star()).eulerian().buffer<Attr::Position>().toHost()));
+}
+
+// Bad frames are refused at set-up with a message naming the problem.
+TEST(FilmStarInput, RefusesBadFrames) {
+    auto message = [](FilmSetup s) {
+        try {
+            FilmSolver f(Device::Cpu, s);
+        } catch (const rime::InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("(no InputError)");
+    };
+    FilmSetup s = star();
+    s.innerRadius = s.radius;  // notches on the tips
+    const std::string equal = message(s);
+    s.innerRadius = 0.06f;  // notches outside the tips
+    const std::string above = message(s);
+    s.innerRadius = 0.0f;
+    const std::string zero = message(s);
+    s = star();
+    s.closed = true;
+    const std::string closed = message(s);
+    s = star();
+    s.eCount = 60;  // more than half of them would sit on the frame
+    const std::string tooFew = message(s);
+    std::printf("  %s\n  %s\n  %s\n  %s\n  %s\n", equal.c_str(), above.c_str(), zero.c_str(), closed.c_str(),
+                tooFew.c_str());
+    for (const std::string& m : {equal, above, zero})
+        EXPECT_NE(m.find("0 < inner radius < radius"), std::string::npos) << m;
+    EXPECT_NE(closed.find("closed = false"), std::string::npos) << closed;
+    EXPECT_NE(tooFew.find("cannot resolve the star"), std::string::npos) << tooFew;
+}
+
+double relDiff(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
+    double d = 0, r = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+        d += lengthSquared(a[i] - b[i]);
+        r += lengthSquared(b[i]);
+    }
+    return std::sqrt(d / r);
+}
+double relDiff(const std::vector<float>& a, const std::vector<float>& b) {
+    double d = 0, r = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+        d += double(a[i] - b[i]) * (a[i] - b[i]);
+        r += double(b[i]) * b[i];
+    }
+    return std::sqrt(d / r);
+}
+
+class FilmStarDeviceAgreementTest : public ::testing::TestWithParam<Device> {};
+
+// Each device against the CPU after 10 substeps of the loaded star, to the bounds of
+// film_solver_test.cpp's bubble (positions and thickness 1e-5, velocities 1e-3 relative; an open
+// film has no gas pressure to compare).
+TEST_P(FilmStarDeviceAgreementTest, MatchesCpuOverManySubsteps) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    if (GetParam() == Device::Cpu) GTEST_SKIP() << "the CPU is the reference";
+    const Snapshot cpu = run(Device::Cpu, 10);
+    const Snapshot dev = run(GetParam(), 10);
+    std::printf("  E P %.2e, E v %.2e, L P %.2e, L v %.2e, L eta %.2e\n", relDiff(dev.eP, cpu.eP),
+                relDiff(dev.eV, cpu.eV), relDiff(dev.lP, cpu.lP), relDiff(dev.lV, cpu.lV),
+                relDiff(dev.lEta, cpu.lEta));
+    EXPECT_LE(relDiff(dev.eP, cpu.eP), 1e-5);
+    EXPECT_LE(relDiff(dev.lP, cpu.lP), 1e-5);
+    EXPECT_LE(relDiff(dev.lEta, cpu.lEta), 1e-5);
+    EXPECT_LE(relDiff(dev.eV, cpu.eV), 1e-3);
+    EXPECT_LE(relDiff(dev.lV, cpu.lV), 1e-3);
+}
+
+RIME_INSTANTIATE_DEVICES(FilmStarDeviceAgreementTest);
+
+}  // namespace
