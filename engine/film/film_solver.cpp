@@ -401,9 +401,12 @@ void validate(const FilmSetup& s) {
     if (s.shape == FilmSolverShape::Tube && (s.closed || !(s.radius > 0) || !(s.halfHeight > 0)))
         fail("a tube is open (closed = false) with positive radius and half height");
     if (s.shape == FilmSolverShape::Star) {
-        if (!(s.radius > 0) || !(s.innerRadius > 0 && s.innerRadius < s.radius))
-            fail("a star needs 0 < inner radius < radius, got inner radius " + std::to_string(s.innerRadius) +
-                 " m and radius " + std::to_string(s.radius) + " m");
+        if (!(s.radius > 0) || !(s.innerRadius > 0 && s.innerRadius < s.radius)) {
+            std::ostringstream m;
+            m << "a star needs 0 < inner radius < radius, got inner radius " << s.innerRadius << " m and radius "
+              << s.radius << " m";
+            fail(m.str());
+        }
         if (s.closed) fail("a star is an open film in its frame (closed = false): it encloses no gas");
     }
     const FilmParams& p = s.params;
