@@ -136,7 +136,8 @@ TEST_P(FilmStarTest, SampleCoversTheFrame) {
 // positions bit for bit, no E leaves the outline, and L stays within half an L lattice constant
 // of it. L is not confined by a wall: an L particle next to the frame gathers its velocity from
 // the E on the inner side only, so it can drift across the outline (docs/film-star.md measures
-// it: 1.1e-4 m by frame 12, growing to 4.8e-4 m by frame 24; FilmStarStudy.LeakOverTime).
+// it: 1.3e-4 m at frame 12 here; FilmStarStudy.LeakOverTime finds 5.7e-4 m, one L lattice
+// constant, by frame 36).
 TEST_P(FilmStarTest, TheFrameHolds) {
     RIME_REQUIRE_DEVICE(GetParam());
     const FilmSetup s = loaded(star());
@@ -282,6 +283,36 @@ TEST(FilmStarStudy, DISABLED_LeakOverTime) {
     }
 }
 
+// The bulge under refinement against the small-slope membrane, lap z = -dp / (2 gamma) with
+// z = 0 on the frame (tools/film_star_membrane.py: 1.68 mm at the centre for dp = 0.7 Pa,
+// gamma = 0.02813 N/m): wind 1 m/s through the frame at 0.7 kg/(m^2 s), no gravity, uniform T,
+// E at 600, 1200, 2400 (L = 50/3 E), the E nearest the centre's height to 0.4 s.
+TEST(FilmStarStudy, DISABLED_BulgeUnderRefinement) {
+    for (const int64_t ne : {600, 1200, 2400}) {
+        FilmSetup s = star();
+        s.eCount = ne;
+        s.lCount = ne * 50 / 3;
+        s.params.wind = {0.0f, 0.0f, 1.0f};
+        s.params.airDrag = 0.7;
+        FilmSolver f(Device::Cpu, s);
+        size_t centre = 0;
+        {
+            const auto P = f.eulerian().buffer<Attr::Position>().toHost();
+            for (size_t i = 1; i < P.size(); ++i)
+                if (std::hypot(P[i].x, P[i].y) < std::hypot(P[centre].x, P[centre].y)) centre = i;
+        }
+        std::printf("  E %lld, L %lld, dx_E %.3e m: centre height", static_cast<long long>(f.eulerian().size()),
+                    static_cast<long long>(f.lagrangian().size()), f.spacing());
+        for (int k = 1; k <= 4; ++k) {
+            f.advanceTo(0.1 * k);
+            const auto P = f.eulerian().buffer<Attr::Position>().toHost();
+            std::printf(" %.4f mm (t = %.1f s)", 1e3 * P[centre].z, f.time());
+        }
+        std::printf(", %llu substeps, max speed %.2e m/s\n", static_cast<unsigned long long>(f.steps()),
+                    f.diagnostics().maxSpeed);
+    }
+}
+
 RIME_INSTANTIATE_DEVICES(FilmStarTest);
 
 struct Snapshot {
@@ -314,6 +345,32 @@ TEST(FilmStarDeterminism, CpuBitIdenticalForOneAndTwoThreads) {
     EXPECT_TRUE(sameBits(a.eEta, b.eEta));
     // Not trivially: the film moved in those 5 substeps.
     EXPECT_FALSE(sameBits(a.eP, FilmSolver(Device::Cpu, star()).eulerian().buffer<Attr::Position>().toHost()));
+}
+
+// The checkpoint's shape tag: a star solver restored from its checkpoint continues bit for bit,
+// and a sphere's checkpoint is refused (so is a star's by a sphere).
+TEST(FilmStarCheckpoint, RestoresAndRefusesOtherShapes) {
+    const FilmSetup s = loaded(star());
+    FilmSolver whole(Device::Cpu, s);
+    for (int k = 0; k < 3; ++k) whole.substep(whole.limits().limit());
+    const std::vector<std::byte> bytes = whole.checkpoint();
+    FilmSolver resumed(Device::Cpu, s);
+    resumed.restore(bytes.data(), bytes.size());
+    for (int k = 0; k < 2; ++k) {
+        whole.substep(whole.limits().limit());
+        resumed.substep(resumed.limits().limit());
+    }
+    EXPECT_TRUE(sameBits(whole.lagrangian().buffer<Attr::Position>().toHost(),
+                         resumed.lagrangian().buffer<Attr::Position>().toHost()));
+    EXPECT_TRUE(sameBits(whole.eulerian().buffer<Attr::Position>().toHost(),
+                         resumed.eulerian().buffer<Attr::Position>().toHost()));
+    FilmSetup sphere;
+    sphere.eCount = s.eCount;
+    sphere.lCount = s.lCount;
+    FilmSolver bubble(Device::Cpu, sphere);
+    const std::vector<std::byte> other = bubble.checkpoint();
+    EXPECT_THROW(resumed.restore(other.data(), other.size()), rime::InputError);
+    EXPECT_THROW(bubble.restore(bytes.data(), bytes.size()), rime::InputError);
 }
 
 // Bad frames are refused at set-up with a message naming the problem.
