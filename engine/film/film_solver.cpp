@@ -327,7 +327,9 @@ FilmShape starShape(const FilmSetup& s) {
 double sampleStar(ParticleSet& set, int64_t n, const FilmShape& star) {
     const double area = star.area();
     const std::vector<Vec3d> corners = starFrameCorners(star);
-    auto lattice = [&](int64_t count) { return std::sqrt(2.0 * area / (std::sqrt(3.0) * static_cast<double>(count))); };
+    auto lattice = [&](int64_t count) {
+        return std::sqrt(2.0 * area / (std::sqrt(3.0) * static_cast<double>(count)));  // hexagonal, n points
+    };
     const double edge = length(corners[1] - corners[0]);
     const int64_t perEdge = std::max<int64_t>(1, std::llround(edge / lattice(n)));
     std::vector<Vec3f> P;

@@ -617,7 +617,8 @@ std::string FilmShape::describe() const {
 }
 
 std::vector<Vec3d> starFrameCorners(const FilmShape& star) {
-    if (star.kind != ShapeKind::Star) throw InputError("starFrameCorners: " + star.describe() + " is not a star");
+    if (star.kind != ShapeKind::Star)
+        throw InputError("starFrameCorners: " + star.describe() + " is not a star");
     return starOutline(star, 1.0);
 }
 

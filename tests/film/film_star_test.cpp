@@ -79,57 +79,61 @@ class FilmStarTest : public ::testing::TestWithParam<Device> {};
 // margin takes exactly the frame's points). Normals +z, counts near the request.
 TEST_P(FilmStarTest, SampleCoversTheFrame) {
     RIME_REQUIRE_DEVICE(GetParam());
-    const FilmSetup s = star();
-    const FilmShape frame = frameOf(s);
-    FilmSolver f(GetParam(), s);
-    const std::vector<Vec3d> corners = starFrameCorners(frame);
-    for (const ParticleSet* set : {&f.eulerian(), &f.lagrangian()}) {
-        const auto P = set->buffer<Attr::Position>().toHost();
-        const auto N = set->buffer<Attr::Normal>().toHost();
-        const std::vector<size_t> rim = onFrame(frame, P);
-        const double lattice = std::sqrt(2.0 * frame.area() / (std::sqrt(3.0) * double(P.size())));
-        int cornersHit = 0;
-        for (const Vec3d& c : corners) {
-            bool hit = false;
-            for (size_t i : rim) hit |= std::hypot(P[i].x - c.x, P[i].y - c.y) < 1e-7;
-            cornersHit += hit;
-        }
-        // Along each edge the frame points are equally spaced from corner to corner.
-        double maxGap = 0;
-        for (size_t k = 0; k < corners.size(); ++k) {
-            const Vec3d a = corners[k], b = corners[(k + 1) % corners.size()];
-            const double len = std::hypot(b.x - a.x, b.y - a.y);
-            std::vector<double> t;
-            for (size_t i : rim) {
-                const double u = ((P[i].x - a.x) * (b.x - a.x) + (P[i].y - a.y) * (b.y - a.y)) / len;
-                const double off = std::abs((P[i].x - a.x) * (b.y - a.y) - (P[i].y - a.y) * (b.x - a.x)) / len;
-                if (off < 1e-7 && u > -1e-7 && u < len + 1e-7) t.push_back(u);
+    for (const int64_t ne : {600, 1200}) {  // the tests' counts and the scene's
+        FilmSetup s = star();
+        s.eCount = ne;
+        s.lCount = ne * 50 / 3;
+        const FilmShape frame = frameOf(s);
+        FilmSolver f(GetParam(), s);
+        const std::vector<Vec3d> corners = starFrameCorners(frame);
+        for (const ParticleSet* set : {&f.eulerian(), &f.lagrangian()}) {
+            const auto P = set->buffer<Attr::Position>().toHost();
+            const auto N = set->buffer<Attr::Normal>().toHost();
+            const std::vector<size_t> rim = onFrame(frame, P);
+            const double lattice = std::sqrt(2.0 * frame.area() / (std::sqrt(3.0) * double(P.size())));
+            int cornersHit = 0;
+            for (const Vec3d& c : corners) {
+                bool hit = false;
+                for (size_t i : rim) hit |= std::hypot(P[i].x - c.x, P[i].y - c.y) < 1e-7;
+                cornersHit += hit;
             }
-            std::sort(t.begin(), t.end());
-            ASSERT_GE(t.size(), 2u);
-            EXPECT_NEAR(t.front(), 0.0, 1e-7);
-            EXPECT_NEAR(t.back(), len, 1e-7);
-            for (size_t j = 1; j < t.size(); ++j) maxGap = std::max(maxGap, t[j] - t[j - 1]);
+            // Along each edge the frame points are equally spaced from corner to corner.
+            double maxGap = 0;
+            for (size_t k = 0; k < corners.size(); ++k) {
+                const Vec3d a = corners[k], b = corners[(k + 1) % corners.size()];
+                const double len = std::hypot(b.x - a.x, b.y - a.y);
+                std::vector<double> t;
+                for (size_t i : rim) {
+                    const double u = ((P[i].x - a.x) * (b.x - a.x) + (P[i].y - a.y) * (b.y - a.y)) / len;
+                    const double off = std::abs((P[i].x - a.x) * (b.y - a.y) - (P[i].y - a.y) * (b.x - a.x)) / len;
+                    if (off < 1e-7 && u > -1e-7 && u < len + 1e-7) t.push_back(u);
+                }
+                std::sort(t.begin(), t.end());
+                ASSERT_GE(t.size(), 2u);
+                EXPECT_NEAR(t.front(), 0.0, 1e-7);
+                EXPECT_NEAR(t.back(), len, 1e-7);
+                for (size_t j = 1; j < t.size(); ++j) maxGap = std::max(maxGap, t[j] - t[j - 1]);
+            }
+            double innermostGap = 1e9;
+            for (size_t i = 0; i < P.size(); ++i) {
+                const double d = frameDistance(frame, P[i]);
+                if (std::abs(d) >= 1e-7) innermostGap = std::min(innermostGap, -d);
+                EXPECT_EQ(N[i].z, 1.0f);
+            }
+            std::printf("  %s: %zu particles (asked %lld), %zu on the frame, %d of 10 corners, lattice %.3e m, "
+                        "frame gap max %.3e m, closest interior point %.3e m inside\n",
+                        set == &f.eulerian() ? "E" : "L", P.size(),
+                        static_cast<long long>(set == &f.eulerian() ? s.eCount : s.lCount), rim.size(), cornersHit,
+                        lattice, maxGap, innermostGap);
+            EXPECT_EQ(cornersHit, 10);
+            EXPECT_LE(maxGap, 1.2 * lattice);
+            EXPECT_GE(innermostGap, 0.45 * lattice);
+            const double count = double(set == &f.eulerian() ? s.eCount : s.lCount);
+            EXPECT_NEAR(double(P.size()) / count, 1.0, 0.01);
         }
-        double innermostGap = 1e9;
-        for (size_t i = 0; i < P.size(); ++i) {
-            const double d = frameDistance(frame, P[i]);
-            if (std::abs(d) >= 1e-7) innermostGap = std::min(innermostGap, -d);
-            EXPECT_EQ(N[i].z, 1.0f);
-        }
-        std::printf("  %s: %zu particles (asked %lld), %zu on the frame, %d of 10 corners, lattice %.3e m, "
-                    "frame gap max %.3e m, closest interior point %.3e m inside\n",
-                    set == &f.eulerian() ? "E" : "L", P.size(),
-                    static_cast<long long>(set == &f.eulerian() ? s.eCount : s.lCount), rim.size(), cornersHit,
-                    lattice, maxGap, innermostGap);
-        EXPECT_EQ(cornersHit, 10);
-        EXPECT_LE(maxGap, 1.2 * lattice);
-        EXPECT_GE(innermostGap, 0.45 * lattice);
-        const double count = double(set == &f.eulerian() ? s.eCount : s.lCount);
-        EXPECT_NEAR(double(P.size()) / count, 1.0, 0.01);
+        // The spacing follows from the star's area.
+        EXPECT_NEAR(f.spacing(), std::sqrt(frame.area() / double(f.eulerian().size())), 1e-12);
     }
-    // The spacing follows from the star's area.
-    EXPECT_NEAR(f.spacing(), std::sqrt(frame.area() / double(f.eulerian().size())), 1e-12);
 }
 
 // The scene's loads for its 12 rendered frames, with the guard: the frame's E and L keep their
@@ -242,8 +246,8 @@ TEST_P(FilmStarTest, UniformLoadBulgesTheInterior) {
         }
         const double bandMean = bandSum / inBand, coreMean = coreSum / inner;
         std::printf("  wind %+.0f m/s z, t = %.3f s (%llu substeps): deflection along the load: core mean %.3e m "
-                    "(%d E), unpinned within 2 dx_E mean %.3e m (%d E), pinned max %.1e m, most against %.2e m, max %.3e m "
-                    "at %.2e m inside (notch radius %.3f m)\n",
+                    "(%d E), unpinned within 2 dx_E mean %.3e m (%d E), pinned max %.1e m, most against %.2e m, "
+                    "max %.3e m at %.2e m inside (notch radius %.3f m)\n",
                     w, f.time(), static_cast<unsigned long long>(f.steps()), coreMean, inner, bandMean, inBand,
                     pinnedMax, against, atMax, maxDepth, s.innerRadius);
         EXPECT_GT(coreMean, 1e-4);
@@ -286,7 +290,9 @@ TEST(FilmStarStudy, DISABLED_LeakOverTime) {
 // The bulge under refinement against the small-slope membrane, lap z = -dp / (2 gamma) with
 // z = 0 on the frame (tools/film_star_membrane.py: 1.68 mm at the centre for dp = 0.7 Pa,
 // gamma = 0.02813 N/m): wind 1 m/s through the frame at 0.7 kg/(m^2 s), no gravity, uniform T,
-// E at 600, 1200, 2400 (L = 50/3 E), the E nearest the centre's height to 0.4 s.
+// E at 600, 1200, 2400 (L = 50/3 E). The film rings (its lowest mode, ~50 ms, decays over
+// 2 m / c_d = 0.14 s), so the height of the E nearest the centre is averaged over 0.6-0.8 s at
+// 1/120 s.
 TEST(FilmStarStudy, DISABLED_BulgeUnderRefinement) {
     for (const int64_t ne : {600, 1200, 2400}) {
         FilmSetup s = star();
@@ -301,14 +307,18 @@ TEST(FilmStarStudy, DISABLED_BulgeUnderRefinement) {
             for (size_t i = 1; i < P.size(); ++i)
                 if (std::hypot(P[i].x, P[i].y) < std::hypot(P[centre].x, P[centre].y)) centre = i;
         }
-        std::printf("  E %lld, L %lld, dx_E %.3e m: centre height", static_cast<long long>(f.eulerian().size()),
-                    static_cast<long long>(f.lagrangian().size()), f.spacing());
-        for (int k = 1; k <= 4; ++k) {
-            f.advanceTo(0.1 * k);
-            const auto P = f.eulerian().buffer<Attr::Position>().toHost();
-            std::printf(" %.4f mm (t = %.1f s)", 1e3 * P[centre].z, f.time());
+        f.advanceTo(0.6);
+        double sum = 0, lo = 1e9, hi = -1e9;
+        int count = 0;
+        for (int k = 0; k <= 24; ++k) {
+            f.advanceTo(0.6 + k / 120.0);
+            const double z = f.eulerian().buffer<Attr::Position>().toHost()[centre].z;
+            sum += z, ++count, lo = std::min(lo, z), hi = std::max(hi, z);
         }
-        std::printf(", %llu substeps, max speed %.2e m/s\n", static_cast<unsigned long long>(f.steps()),
+        std::printf("  E %lld, L %lld, dx_E %.3e m: centre height over 0.6-0.8 s mean %.4f mm (%.4f .. %.4f), "
+                    "%llu substeps, max speed %.2e m/s\n",
+                    static_cast<long long>(f.eulerian().size()), static_cast<long long>(f.lagrangian().size()),
+                    f.spacing(), 1e3 * sum / count, 1e3 * lo, 1e3 * hi, static_cast<unsigned long long>(f.steps()),
                     f.diagnostics().maxSpeed);
     }
 }
