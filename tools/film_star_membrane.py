@@ -6,19 +6,20 @@ cell-centred grid over the star (cells whose centre lies outside are held at 0, 
 boundary error is first order in the cell size); prints the centre's height per grid.
 
     python3 tools/film_star_membrane.py 100 200 400    # cells per 10 cm
+    python3 tools/film_star_membrane.py --inner 0.04045 200 400   # the regular pentagon (no notch)
 """
+import argparse
 import math
-import sys
 
 OUTER, INNER = 0.05, 0.019  # m, scenes/film/star_frame.toml
 GAMMA0, SCALE, RBAR, T, GAMMA_S = 0.07275, 180.0, 8.314462618, 298.15, 1e-7  # the scene's EOS
 DRAG, WIND = 0.7, 1.0  # kg/(m^2 s), m/s: dp = drag * wind on the still film
 
 
-def corners():
+def corners(inner):
     out = []
     for k in range(10):
-        r = OUTER if k % 2 == 0 else INNER
+        r = OUTER if k % 2 == 0 else inner
         a = math.pi / 2 + k * math.pi / 5
         out.append((r * math.cos(a), r * math.sin(a)))
     return out
@@ -33,8 +34,8 @@ def inside(v, x, y):
     return c
 
 
-def main(sizes):
-    v = corners()
+def main(sizes, inner):
+    v = corners(inner)
     gamma = GAMMA0 - SCALE * RBAR * T * GAMMA_S
     dp = DRAG * WIND
     source = dp / (2.0 * gamma)
@@ -62,4 +63,8 @@ def main(sizes):
 
 
 if __name__ == "__main__":
-    main([int(a) for a in sys.argv[1:]] or [100, 200, 400])
+    ap = argparse.ArgumentParser()
+    ap.add_argument("cells", nargs="*", type=int, default=[100, 200, 400])
+    ap.add_argument("--inner", type=float, default=INNER, help="notch radius, m (tips at 0.05 m)")
+    args = ap.parse_args()
+    main(args.cells, args.inner)

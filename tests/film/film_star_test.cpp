@@ -214,6 +214,28 @@ TEST_P(FilmStarTest, ConservesVolumeAndSurfactant) {
     EXPECT_LE(worstSplat, 1e-6);
 }
 
+// The scene's temperature gradient alone (300 K/m along x, no wind, no gravity): the surface
+// flow runs from warm (+x) to cold, as on film_solver_test.cpp's bubble and dome: the mean x
+// velocity of L is negative in each of the first 3 substeps.
+TEST_P(FilmStarTest, MarangoniFlowRunsFromWarmToCold) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    FilmSetup s = star();
+    s.params.temperatureGradient = {300.0f, 0.0f, 0.0f};
+    FilmSolver f(GetParam(), s);
+    std::printf("  mean L velocity x");
+    for (int k = 0; k < 3; ++k) {
+        f.substep(f.limits().limit());
+        ASSERT_TRUE(f.lastSolve().converged) << "eq. (9) residual " << f.lastSolve().residual;
+        const auto V = f.lagrangian().buffer<Attr::Velocity>().toHost();
+        double sum = 0;
+        for (const Vec3f& v : V) sum += v.x;
+        const double mean = sum / double(V.size());
+        std::printf(" %+.3e", mean);
+        EXPECT_LT(mean, 0.0) << "substep " << k;
+    }
+    std::printf(" m/s\n");
+}
+
 // A uniform normal load (wind through the frame, +z or -z; no gravity, uniform T) bulges the
 // film in the load's direction: every E particle deflects that way (or stays), the pinned ones
 // not at all, and the deflection grows from the frame inward: the mean over the core (more than
@@ -287,40 +309,49 @@ TEST(FilmStarStudy, DISABLED_LeakOverTime) {
     }
 }
 
+// The centre's height under a uniform load (wind 1 m/s through the frame at 0.7 kg/(m^2 s), no
+// gravity, uniform T). The film rings (its lowest mode, ~50 ms, decays over 2 m / c_d = 0.14 s),
+// so the height of the E nearest the centre is averaged over 0.6-0.8 s at 1/120 s.
+void printCentreBulge(float innerRadius, int64_t ne) {
+    FilmSetup s = star();
+    s.innerRadius = innerRadius;
+    s.eCount = ne;
+    s.lCount = ne * 50 / 3;
+    s.params.wind = {0.0f, 0.0f, 1.0f};
+    s.params.airDrag = 0.7;
+    FilmSolver f(Device::Cpu, s);
+    size_t centre = 0;
+    {
+        const auto P = f.eulerian().buffer<Attr::Position>().toHost();
+        for (size_t i = 1; i < P.size(); ++i)
+            if (std::hypot(P[i].x, P[i].y) < std::hypot(P[centre].x, P[centre].y)) centre = i;
+    }
+    f.advanceTo(0.6);
+    double sum = 0, lo = 1e9, hi = -1e9;
+    int count = 0;
+    for (int k = 0; k <= 24; ++k) {
+        f.advanceTo(0.6 + k / 120.0);
+        const double z = f.eulerian().buffer<Attr::Position>().toHost()[centre].z;
+        sum += z, ++count, lo = std::min(lo, z), hi = std::max(hi, z);
+    }
+    std::printf("  inner %.5f m, E %lld, L %lld, dx_E %.3e m: centre height over 0.6-0.8 s mean %.4f mm "
+                "(%.4f .. %.4f), %llu substeps, max speed %.2e m/s\n",
+                innerRadius, static_cast<long long>(f.eulerian().size()),
+                static_cast<long long>(f.lagrangian().size()), f.spacing(), 1e3 * sum / count, 1e3 * lo, 1e3 * hi,
+                static_cast<unsigned long long>(f.steps()), f.diagnostics().maxSpeed);
+}
+
 // The bulge under refinement against the small-slope membrane, lap z = -dp / (2 gamma) with
 // z = 0 on the frame (tools/film_star_membrane.py: 1.68 mm at the centre for dp = 0.7 Pa,
-// gamma = 0.02813 N/m): wind 1 m/s through the frame at 0.7 kg/(m^2 s), no gravity, uniform T,
-// E at 600, 1200, 2400 (L = 50/3 E). The film rings (its lowest mode, ~50 ms, decays over
-// 2 m / c_d = 0.14 s), so the height of the E nearest the centre is averaged over 0.6-0.8 s at
-// 1/120 s.
+// gamma = 0.02813 N/m): E at 600, 1200, 2400 (L = 50/3 E).
 TEST(FilmStarStudy, DISABLED_BulgeUnderRefinement) {
-    for (const int64_t ne : {600, 1200, 2400}) {
-        FilmSetup s = star();
-        s.eCount = ne;
-        s.lCount = ne * 50 / 3;
-        s.params.wind = {0.0f, 0.0f, 1.0f};
-        s.params.airDrag = 0.7;
-        FilmSolver f(Device::Cpu, s);
-        size_t centre = 0;
-        {
-            const auto P = f.eulerian().buffer<Attr::Position>().toHost();
-            for (size_t i = 1; i < P.size(); ++i)
-                if (std::hypot(P[i].x, P[i].y) < std::hypot(P[centre].x, P[centre].y)) centre = i;
-        }
-        f.advanceTo(0.6);
-        double sum = 0, lo = 1e9, hi = -1e9;
-        int count = 0;
-        for (int k = 0; k <= 24; ++k) {
-            f.advanceTo(0.6 + k / 120.0);
-            const double z = f.eulerian().buffer<Attr::Position>().toHost()[centre].z;
-            sum += z, ++count, lo = std::min(lo, z), hi = std::max(hi, z);
-        }
-        std::printf("  E %lld, L %lld, dx_E %.3e m: centre height over 0.6-0.8 s mean %.4f mm (%.4f .. %.4f), "
-                    "%llu substeps, max speed %.2e m/s\n",
-                    static_cast<long long>(f.eulerian().size()), static_cast<long long>(f.lagrangian().size()),
-                    f.spacing(), 1e3 * sum / count, 1e3 * lo, 1e3 * hi, static_cast<unsigned long long>(f.steps()),
-                    f.diagnostics().maxSpeed);
-    }
+    for (const int64_t ne : {600, 1200, 2400}) printCentreBulge(0.019f, ne);
+}
+
+// The same on the frame without notches: inner radius R cos 36 = 0.04045 m makes the star the
+// regular pentagon (tools/film_star_membrane.py --inner 0.04045), at 1200 and 2400 E.
+TEST(FilmStarStudy, DISABLED_BulgeOfThePentagon) {
+    for (const int64_t ne : {1200, 2400}) printCentreBulge(0.04045f, ne);
 }
 
 RIME_INSTANTIATE_DEVICES(FilmStarTest);
