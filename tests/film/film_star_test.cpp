@@ -354,6 +354,33 @@ TEST(FilmStarStudy, DISABLED_BulgeOfThePentagon) {
     for (const int64_t ne : {1200, 2400}) printCentreBulge(0.04045f, ne);
 }
 
+// What sets the bulge's tension: area-weighted means over E of the thickness, Gamma and gamma,
+// with and without the load, on the test star (no gravity, uniform T), to 0.8 s.
+TEST(FilmStarStudy, DISABLED_TensionUnderTheLoad) {
+    for (const float w : {0.0f, 1.0f}) {
+        FilmSetup s = star();
+        s.params.wind = {0.0f, 0.0f, w};
+        s.params.airDrag = 0.7;
+        FilmSolver f(Device::Cpu, s);
+        std::printf("  wind %.0f m/s:\n", w);
+        for (int k = 0; k <= 4; ++k) {
+            f.advanceTo(0.2 * k);
+            const auto A = f.eulerian().buffer<Attr::Area>().toHost();
+            const auto eta = f.eulerian().buffer<Attr::Thickness>().toHost();
+            const auto G = f.concentration().toHost();
+            const auto lEta = f.lagrangian().buffer<Attr::Thickness>().toHost();
+            double sa = 0, se = 0, sg = 0, sl = 0;
+            for (size_t i = 0; i < A.size(); ++i) sa += A[i], se += A[i] * double(eta[i]), sg += A[i] * double(G[i]);
+            for (const float x : lEta) sl += x;
+            const FilmDiagnostics d = f.diagnostics();
+            std::printf("    t = %.1f s: E eta %.2f nm, E Gamma %.4e mol/m^2, mean gamma %.5f N/m, mean L eta %.2f nm, "
+                        "E area sum / star area %.4f, max speed %.2e m/s\n",
+                        f.time(), 1e9 * se / sa, sg / sa, d.meanSurfaceTension, 1e9 * sl / lEta.size(),
+                        sa / frameOf(s).area(), d.maxSpeed);
+        }
+    }
+}
+
 RIME_INSTANTIATE_DEVICES(FilmStarTest);
 
 struct Snapshot {
