@@ -74,10 +74,7 @@ Outputs pipeline(Device d) {
             l.self.indices.toHost()};
 }
 
-template <typename T>
-bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
-}
+using rime::film::testing::sameBits;
 
 TEST(FilmDeterminism, CpuBitIdenticalForOneAndTwoThreads) {
     rime::core::setThreadCount(1);

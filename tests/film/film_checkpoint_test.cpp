@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "film/film_solver.h"
+#include "film_test_util.h"
 
 namespace {
 
@@ -22,10 +23,7 @@ FilmSetup smallBubble() {
     return s;
 }
 
-template <typename T>
-bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
-}
+using rime::film::testing::sameBits;
 
 TEST(FilmCheckpoint, RestoredSolverContinuesBitIdentically) {
     constexpr double kFrame = 1.0 / 30.0;

@@ -14,6 +14,7 @@
 #include "core/parallel.h"
 #include "core/symmetric_eigen3.h"
 #include "film/film_solver.h"
+#include "film_test_util.h"
 #include "support/devices.h"
 
 namespace {
@@ -615,15 +616,16 @@ struct Snapshot {
 };
 
 // The scenes of scenes/film/ (their [film] tables; the sizes are the scenes' 1200 E / 20000 L,
-// the catenoid's 600 / 10000 on its half-sphere area).
-enum class Scene { Sphere, Ellipsoid, Dome, Catenoid };
-constexpr Scene kScenes[] = {Scene::Sphere, Scene::Ellipsoid, Scene::Dome, Scene::Catenoid};
+// the catenoid's and the star's 600 / 10000).
+enum class Scene { Sphere, Ellipsoid, Dome, Catenoid, Star };
+constexpr Scene kScenes[] = {Scene::Sphere, Scene::Ellipsoid, Scene::Dome, Scene::Catenoid, Scene::Star};
 const char* sceneName(Scene k) {
     switch (k) {
         case Scene::Sphere: return "floating bubble (sphere)";
         case Scene::Ellipsoid: return "floating bubble (ellipsoid)";
         case Scene::Dome: return "swaying dome in wind";
         case Scene::Catenoid: return "catenoid";
+        case Scene::Star: return "star in its frame";
     }
     return "";
 }
@@ -649,6 +651,16 @@ FilmSetup sceneSetup(Scene k) {
             s.eCount = 600;
             s.lCount = 10000;
             break;
+        case Scene::Star:
+            s.shape = FilmSolverShape::Star;
+            s.closed = false;
+            s.innerRadius = 0.019f;
+            s.eCount = 600;
+            s.lCount = 10000;
+            s.params.wind = {0.0f, 0.0f, 1.0f};
+            s.params.airDrag = 0.7;
+            s.params.temperatureGradient = {300.0f, 0.0f, 0.0f};
+            break;
     }
     return s;
 }
@@ -662,10 +674,7 @@ Snapshot run(Device d, int steps, Scene scene = Scene::Sphere) {
             f.eulerian().buffer<Attr::Thickness>().toHost(), f.diagnostics().gasExcessPressure};
 }
 
-template <typename T>
-bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
-}
+using rime::film::testing::sameBits;
 
 // Every scene, 5 substeps.
 TEST(FilmSolverDeterminism, CpuBitIdenticalForOneAndTwoThreads) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "core/device.h"
@@ -17,6 +18,12 @@
 namespace rime::film::testing {
 
 // Mean spacing of n points on a sphere of radius R.
+// Bit-for-bit equality of two host copies (determinism tests).
+template <typename T>
+bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
 inline float sphereSpacing(int64_t n, float R) {
     return static_cast<float>(std::sqrt(4.0 * M_PI * R * R / static_cast<double>(n)));
 }
