@@ -240,6 +240,34 @@ void pinVec(core::Device d, int64_t n, const uint8_t* pinned, Vec3f* v) {
     });
 }
 
+// Puts the free L particles that crossed a star's wire frame back onto it: the nearest point of
+// the outline in the frame's plane (z kept: at the wire the film is at z = center.z to within the projection's residual). A particle beside
+// the frame averages its velocity from the inside only and keeps an outward part, so without
+// this L leaks across the wire (up to one L spacing in 36 frames; docs/film-star.md).
+void keepInsideFrame(core::Device d, ParticleSet& l, const uint8_t* pinned, FilmFrame frame) {
+    Vec3f* x = l.data<Attr::Position>();
+    core::ParallelFor(d, l.size(), RIME_XPU_LAMBDA(int64_t i) {
+        if (pinned && pinned[i]) return;
+        const float px = x[i].x - frame.center.x, py = x[i].y - frame.center.y;
+        bool inside = false;
+        float best = 3.4e38f, bx = px, by = py;
+        for (int k = 0; k < FilmFrame::kCorners; ++k) {
+            const int j = (k + 1) % FilmFrame::kCorners;
+            const float ax = frame.x[k], ay = frame.y[k], ex = frame.x[j] - ax, ey = frame.y[j] - ay;
+            if ((ay > py) != (frame.y[j] > py) && px < ax + (py - ay) * ex / ey) inside = !inside;
+            float t = ((px - ax) * ex + (py - ay) * ey) / (ex * ex + ey * ey);
+            t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
+            const float qx = ax + t * ex, qy = ay + t * ey;
+            const float d2 = (px - qx) * (px - qx) + (py - qy) * (py - qy);
+            if (d2 < best) best = d2, bx = qx, by = qy;
+        }
+        if (!inside) {
+            x[i].x = frame.center.x + bx;
+            x[i].y = frame.center.y + by;
+        }
+    });
+}
+
 }  // namespace film_solver_kernels
 
 namespace {
@@ -480,6 +508,15 @@ FilmSolver::FilmSolver(core::Device device, FilmSetup setup)
         mEPinned = frameMask(mE, star, 0.25 * eRow);
         mLPinned = frameMask(mL, star, 0.25 * lRow);
         mEFrozen = frameMask(mE, star, mH);
+        const std::vector<Vec3d> corners = starFrameCorners(star);
+        FilmFrame frame;
+        frame.center = s.center;
+        for (int k = 0; k < FilmFrame::kCorners; ++k) {
+            frame.x[k] = static_cast<float>(corners[static_cast<size_t>(k)].x - s.center.x);
+            frame.y[k] = static_cast<float>(corners[static_cast<size_t>(k)].y - s.center.y);
+        }
+        mFrame = frame;
+        mHasFrame = true;
     }
     mWeightSums = core::Buffer<float>(device, mL.size());
     mEVolume = core::Buffer<float>(device, ne);
@@ -697,6 +734,7 @@ void FilmSolver::substep(double dt) {
     film_solver_kernels::advectL(d, mL, dt);
     projectOntoSurface(d, mL.span<Attr::Position>(), mL.span<Attr::Normal>(), mE.span<Attr::Position>(), mLToE,
                        mLPinned.span());
+    if (mHasFrame) film_solver_kernels::keepInsideFrame(d, mL, mLPinned.data(), mFrame);
     redistributeSurfacePoints(d, mE.span<Attr::Position>(), mE.span<Attr::Normal>(), mESelf,
                               static_cast<float>(mSpacing), static_cast<float>(mP.redistributionStrength),
                               static_cast<float>(mP.redistributionCap), mEFrozen.span(), mScratch.span());

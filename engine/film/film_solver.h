@@ -92,6 +92,14 @@ struct FilmDiagnostics {
     double maxSpeed = 0;            // over E and L, m/s
 };
 
+// A flat wire frame in the plane z = center.z (the star's 10 corners about its centre), by
+// value into kernels.
+struct FilmFrame {
+    static constexpr int kCorners = 10;
+    core::Vec3f center{};
+    float x[kCorners] = {}, y[kCorners] = {};
+};
+
 class FilmSolver {
 public:
     FilmSolver(core::Device device, FilmSetup setup);
@@ -156,7 +164,9 @@ private:
     // Fixed boundaries (Tube, Dome, Star): pinned E and L (on the rings, the foot, the frame),
     // and E kept out of the redistribution (pinned, or within h of the boundary).
     core::Buffer<uint8_t> mEPinned, mLPinned, mEFrozen;
-    bool mVolumeAboutCenter = false;  // Dome: the gas volume about a point on the ground
+    bool mVolumeAboutCenter = false;
+    FilmFrame mFrame;  // Star: L is kept inside it
+    bool mHasFrame = false;  // Dome: the gas volume about a point on the ground
     double mGasConstant = 0;  // p V of the enclosed gas, J
     double mGasVolume = 0;    // m^3
     double mMaxDilation = 0;  // max |div_s v| on L, last substep

@@ -175,7 +175,9 @@ TEST_P(FilmStarTest, TheFrameHolds) {
     EXPECT_EQ(lMoved, 0u);
     // E moves only normally (and is not redistributed within h of the frame): float rounding.
     EXPECT_LE(eOut, 1e-6);
-    EXPECT_LE(lOut, 0.5 * lLattice);
+    // L crossing the wire is put back on it (FilmSolver keeps L inside the frame): float rounding.
+    EXPECT_LE(lOut, 1e-6);
+    EXPECT_EQ(lOutside, 0);
     EXPECT_GT(zMax, 1e-3);    // the wind did bulge it
     EXPECT_GT(lTravel, 1e-4);  // and the liquid did flow
 }
