@@ -272,6 +272,17 @@ void keepInsideFrame(core::Device d, ParticleSet& l, const uint8_t* pinned, Film
 
 namespace {
 
+// Positions and normals into a zeroed set, ids = indices.
+void storeSample(ParticleSet& set, const std::vector<Vec3f>& P, const std::vector<Vec3f>& N) {
+    std::vector<int64_t> id(P.size());
+    for (size_t i = 0; i < id.size(); ++i) id[i] = static_cast<int64_t>(i);
+    set.resize(static_cast<int64_t>(P.size()));
+    set.zero();
+    set.buffer<Attr::Position>().copyFromHost(P);
+    set.buffer<Attr::Normal>().copyFromHost(N);
+    set.buffer<Attr::Id>().copyFromHost(id);
+}
+
 // A cylinder of radius R between z = c.z -+ d: rows of equal z from ring to ring, alternate rows
 // turned by half a step (a near-hexagonal lattice), outward radial normals. Returns the row
 // spacing.
@@ -281,7 +292,6 @@ double sampleTube(ParticleSet& set, int64_t n, double R, double d, Vec3f c) {
     const int64_t nz = std::max<int64_t>(3, std::llround(2.0 * d / dx) + 1);
     const int64_t count = nTheta * nz;
     std::vector<Vec3f> P(static_cast<size_t>(count)), N(P.size());
-    std::vector<int64_t> id(P.size());
     for (int64_t k = 0; k < nz; ++k) {
         const double z = -d + 2.0 * d * static_cast<double>(k) / static_cast<double>(nz - 1);
         for (int64_t j = 0; j < nTheta; ++j) {
@@ -291,14 +301,9 @@ double sampleTube(ParticleSet& set, int64_t n, double R, double d, Vec3f c) {
             N[i] = {static_cast<float>(std::cos(t)), static_cast<float>(std::sin(t)), 0.0f};
             P[i] = c + Vec3f{static_cast<float>(R * std::cos(t)), static_cast<float>(R * std::sin(t)),
                              static_cast<float>(z)};
-            id[i] = static_cast<int64_t>(i);
         }
     }
-    set.resize(count);
-    set.zero();
-    set.buffer<Attr::Position>().copyFromHost(P);
-    set.buffer<Attr::Normal>().copyFromHost(N);
-    set.buffer<Attr::Id>().copyFromHost(id);
+    storeSample(set, P, N);
     return 2.0 * d / static_cast<double>(nz - 1);
 }
 
@@ -324,13 +329,7 @@ double sampleDome(ParticleSet& set, int64_t n, double R, Vec3f c) {
                      static_cast<float>(z)});
         P.push_back(c + N.back() * static_cast<float>(R));
     }
-    std::vector<int64_t> id(P.size());
-    for (size_t i = 0; i < id.size(); ++i) id[i] = static_cast<int64_t>(i);
-    set.resize(static_cast<int64_t>(P.size()));
-    set.zero();
-    set.buffer<Attr::Position>().copyFromHost(P);
-    set.buffer<Attr::Normal>().copyFromHost(N);
-    set.buffer<Attr::Id>().copyFromHost(id);
+    storeSample(set, P, N);
     return dx;
 }
 
@@ -387,13 +386,7 @@ double sampleStar(ParticleSet& set, int64_t n, const FilmShape& star) {
     }
     P.insert(P.end(), inside.begin(), inside.end());
     std::vector<Vec3f> N(P.size(), Vec3f{0.0f, 0.0f, 1.0f});
-    std::vector<int64_t> id(P.size());
-    for (size_t i = 0; i < id.size(); ++i) id[i] = static_cast<int64_t>(i);
-    set.resize(static_cast<int64_t>(P.size()));
-    set.zero();
-    set.buffer<Attr::Position>().copyFromHost(P);
-    set.buffer<Attr::Normal>().copyFromHost(N);
-    set.buffer<Attr::Id>().copyFromHost(id);
+    storeSample(set, P, N);
     return 0.5 * std::sqrt(3.0) * a;
 }
 

@@ -86,22 +86,12 @@ TEST_P(FilmSolverTest, ConservesVolumeAndSurfactant) {
     FilmSetup s = bubble();
     s.params.temperatureGradient = {0, 0, -300};
     FilmSolver f(GetParam(), s);
-    const FilmDiagnostics d0 = f.diagnostics();
-    double worstV = 0, worstS = 0, worstSplat = 0;
-    double prevV = d0.liquidVolume, prevS = d0.surfactantAmount;
-    for (int k = 0; k < 30; ++k) {
-        f.substep(f.limits().limit());
-        const FilmDiagnostics d = f.diagnostics();
-        worstV = std::max(worstV, std::abs(d.liquidVolume / prevV - 1.0));
-        worstS = std::max(worstS, std::abs(d.surfactantAmount / prevS - 1.0));
-        worstSplat = std::max(worstSplat, std::abs(d.splattedVolume / d.liquidVolume - 1.0));
-        prevV = d.liquidVolume;
-        prevS = d.surfactantAmount;
-    }
-    const FilmDiagnostics d = f.diagnostics();
+    const rime::film::testing::ConservationRun r = rime::film::testing::substepsConserving(f, 30);
+    const FilmDiagnostics &d0 = r.start, &d = r.end;
+    const double worstV = r.worstVolume, worstS = r.worstSurfactant, worstSplat = r.worstSplat;
     std::printf("  30 substeps to t = %.4f s, max speed %.3e m/s: per-step change volume %.2e, "
                 "surfactant %.2e; whole run %.2e, %.2e; splat vs L %.2e\n",
-                f.lastSubstep() * 30, d.maxSpeed, worstV, worstS, d.liquidVolume / d0.liquidVolume - 1.0,
+                r.elapsed, d.maxSpeed, worstV, worstS, d.liquidVolume / d0.liquidVolume - 1.0,
                 d.surfactantAmount / d0.surfactantAmount - 1.0, worstSplat);
     // The intensive E thickness (Shepard average of L's) over E's areas tracks the L volume
     // (freezing.md §5.2 asks for 1 %); the gap is the density areas' sum error (docs/film.md).

@@ -188,23 +188,12 @@ TEST_P(FilmStarTest, ConservesVolumeAndSurfactant) {
     RIME_REQUIRE_DEVICE(GetParam());
     const FilmSetup s = loaded(star());
     FilmSolver f(GetParam(), s);
-    const FilmDiagnostics d0 = f.diagnostics();
-    double worstV = 0, worstS = 0, worstSplat = 0, prevV = d0.liquidVolume, prevS = d0.surfactantAmount;
-    double elapsed = 0;
-    for (int k = 0; k < 30; ++k) {
-        f.substep(f.limits().limit());
-        elapsed += f.lastSubstep();
-        const FilmDiagnostics d = f.diagnostics();
-        worstV = std::max(worstV, std::abs(d.liquidVolume / prevV - 1.0));
-        worstS = std::max(worstS, std::abs(d.surfactantAmount / prevS - 1.0));
-        worstSplat = std::max(worstSplat, std::abs(d.splattedVolume / d.liquidVolume - 1.0));
-        prevV = d.liquidVolume;
-        prevS = d.surfactantAmount;
-    }
-    const FilmDiagnostics d = f.diagnostics();
+    const rime::film::testing::ConservationRun r = rime::film::testing::substepsConserving(f, 30);
+    const FilmDiagnostics &d0 = r.start, &d = r.end;
+    const double worstV = r.worstVolume, worstS = r.worstSurfactant, worstSplat = r.worstSplat;
     std::printf("  30 substeps, %.4e s, max speed %.3e m/s: per-step change volume %.2e, surfactant %.2e; "
                 "whole run %.2e, %.2e; splat vs L %.2e\n",
-                elapsed, d.maxSpeed, worstV, worstS, d.liquidVolume / d0.liquidVolume - 1.0,
+                r.elapsed, d.maxSpeed, worstV, worstS, d.liquidVolume / d0.liquidVolume - 1.0,
                 d.surfactantAmount / d0.surfactantAmount - 1.0, worstSplat);
     EXPECT_GT(d.maxSpeed, 1e-3);  // the film did move
     EXPECT_LE(worstV, 1e-10);

@@ -2,6 +2,7 @@
 // with its own neighbourhood and fitted geometry, and area-weighted L2 norms.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -9,6 +10,7 @@
 
 #include "core/device.h"
 #include "core/vec.h"
+#include "film/film_solver.h"
 #include "film/geometry.h"
 #include "film/neighborhood.h"
 #include "film/particle_set.h"
@@ -22,6 +24,31 @@ namespace rime::film::testing {
 template <typename T>
 bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+// Substeps at the stability limit, tracking what must be conserved: the worst per-step relative
+// change of total L volume and surfactant, and the worst L -> E splat volume against L's.
+struct ConservationRun {
+    FilmDiagnostics start, end;
+    double worstVolume = 0, worstSurfactant = 0, worstSplat = 0, elapsed = 0;
+};
+
+inline ConservationRun substepsConserving(FilmSolver& f, int substeps) {
+    ConservationRun r;
+    r.start = f.diagnostics();
+    double prevV = r.start.liquidVolume, prevS = r.start.surfactantAmount;
+    for (int k = 0; k < substeps; ++k) {
+        f.substep(f.limits().limit());
+        r.elapsed += f.lastSubstep();
+        const FilmDiagnostics d = f.diagnostics();
+        r.worstVolume = std::max(r.worstVolume, std::abs(d.liquidVolume / prevV - 1.0));
+        r.worstSurfactant = std::max(r.worstSurfactant, std::abs(d.surfactantAmount / prevS - 1.0));
+        r.worstSplat = std::max(r.worstSplat, std::abs(d.splattedVolume / d.liquidVolume - 1.0));
+        prevV = d.liquidVolume;
+        prevS = d.surfactantAmount;
+    }
+    r.end = f.diagnostics();
+    return r;
 }
 
 inline float sphereSpacing(int64_t n, float R) {
