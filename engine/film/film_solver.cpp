@@ -800,12 +800,13 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
     };
     while (mTime < target) {
         const double remaining = target - mTime;
-        const double limit = limits().limit();
+        const StepLimits measured = limits();
+        const double limit = measured.limit();
         const bool forced = mSetup.timeStep > 0;
         const double dt = landingSubstep(remaining, (forced ? mSetup.timeStep : limit) * mDtScale);
         // A forced step far beyond the stability limit is cut before it can pollute the state
         // (its growth may stay inside every bound for several steps).
-        const double stable = forced ? limits().stability() : limit;
+        const double stable = measured.stability();
         if (mSetup.guard && forced && dt > kGuardStepFactor * stable) {
             std::ostringstream m;
             m << "film: step " << mStep << " (t = " << mTime << " s): the forced substep " << dt

@@ -70,6 +70,22 @@ double meanUpwardSurfaceVelocity(const FilmSolver& f) {
     return s / sa;
 }
 
+// Substeps at the limit, printing and returning meanUpwardSurfaceVelocity after each; every
+// eq. (9) solve must converge (a failure, and the substeps stop, otherwise).
+std::vector<double> upwardVelocityPerSubstep(FilmSolver& f, int substeps) {
+    std::vector<double> up;
+    for (int k = 0; k < substeps; ++k) {
+        f.substep(f.limits().limit());
+        if (!f.lastSolve().converged) {
+            ADD_FAILURE() << "eq. (9) did not converge at substep " << k << ": residual " << f.lastSolve().residual;
+            break;
+        }
+        up.push_back(meanUpwardSurfaceVelocity(f));
+        std::printf(" %+.3e", up.back());
+    }
+    return up;
+}
+
 FilmSetup bubble() {
     FilmSetup s;  // defaults: sphere R = 5 cm, 1200 E, 20000 L
     return s;
@@ -234,15 +250,9 @@ TEST_P(FilmSolverTest, MarangoniFlowRunsFromWarmToCold) {
         s.params.temperatureGradient = {0, 0, gradient};
         FilmSolver f(GetParam(), s);
         std::printf("  dT/dz = %+.0f K/m: upward surface velocity", gradient);
-        double first = 0, second = 0;
-        for (int k = 0; k < 4; ++k) {
-            f.substep(f.limits().limit());
-            ASSERT_TRUE(f.lastSolve().converged) << "eq. (9) residual " << f.lastSolve().residual;
-            const double up = meanUpwardSurfaceVelocity(f);
-            if (k == 0) first = up;
-            if (k == 1) second = up;
-            std::printf(" %+.3e", up);
-        }
+        const std::vector<double> up = upwardVelocityPerSubstep(f, 4);
+        if (up.size() < 4) return;
+        const double first = up[0], second = up[1];
         std::printf(" m/s (eq. (9): %d iterations, residual %.1e)\n", f.lastSolve().iterations,
                     f.lastSolve().residual);
         if (gradient < 0) {
@@ -272,15 +282,9 @@ TEST_P(FilmSolverTest, MarangoniFlowOnADomeRunsFromWarmToCold) {
                 static_cast<long long>(f.eulerian().size()), static_cast<long long>(f.lagrangian().size()),
                 d0.gasVolume, 2.0 / 3.0 * M_PI * std::pow(s.radius, 3), d0.gasExcessPressure);
     std::printf("  upward surface velocity");
-    double first = 0, second = 0;
-    for (int k = 0; k < 3; ++k) {
-        f.substep(f.limits().limit());
-        ASSERT_TRUE(f.lastSolve().converged) << "eq. (9) residual " << f.lastSolve().residual;
-        const double up = meanUpwardSurfaceVelocity(f);
-        if (k == 0) first = up;
-        if (k == 1) second = up;
-        std::printf(" %+.3e", up);
-    }
+    const std::vector<double> up = upwardVelocityPerSubstep(f, 3);
+    if (up.size() < 3) return;
+    const double first = up[0], second = up[1];
     std::printf(" m/s\n");
     // The elastic Marangoni wave is faster on the dome's shorter path (measured: the mean
     // reverses at the third substep), so the first substep and the first two together carry
