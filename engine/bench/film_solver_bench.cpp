@@ -42,14 +42,39 @@ void BM_FilmSolverFrame(benchmark::State& state, Device d) {
     state.SetItemsProcessed(static_cast<int64_t>(substeps) * solver.lagrangian().size());
 }
 
-// One iteration each on the CPU: 200k L already takes about two minutes per frame on 2 cores
-// (23 substeps of ~6 s); 2M L (~70 substeps of ~60 s, extrapolated) would take over an hour
-// and is left to the GPU.
+// Where a frame's time goes: the same frame with the solver's phase timer on (every stage waits
+// for the device, so the sum exceeds BM_FilmSolverFrame's time by the lost overlap). Counters:
+// ms per substep of each stage.
+void BM_FilmSolverPhases(benchmark::State& state, Device d) {
+    if (rime::bench::skipUnavailable(state, d)) return;
+    constexpr double kFrame = 1.0 / 30.0;
+    FilmSolver solver(d, bubble(state.range(0)));
+    solver.advanceTo(kFrame);
+    solver.phaseTimer().enable(true);
+    const uint64_t before = solver.steps();
+    rime::bench::timeIterations(state, d, rime::bench::noPrepare,
+                                [&] { solver.advanceTo(solver.time() + kFrame); });
+    const double substeps = static_cast<double>(solver.steps() - before);
+    for (const auto& [phase, seconds] : solver.phaseTimer().totals())
+        state.counters[phase] = 1e3 * seconds / substeps;
+    state.counters["substeps"] = substeps;
+    state.counters["eq9 iterations (last)"] = solver.lastSolve().iterations;
+    state.counters["capillary iterations (last)"] = solver.lastCapillarySolve().iterations;
+}
+
+// One iteration each on the CPU: 200k L takes about 40 s per frame on 2 cores (6 substeps of
+// ~6.6 s with the implicit capillary step); 2M L, ten times that per substep and more substeps
+// (not measured), is left to the GPU.
 BENCHMARK_CAPTURE(BM_FilmSolverFrame, cpu, Device::Cpu)
     ->ArgName("L")->Arg(20000)->Arg(200000)
     ->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_FilmSolverFrame, cuda, Device::Cuda)
     ->ArgName("L")->Arg(20000)->Arg(200000)->Arg(2000000)
     ->Iterations(3)->UseManualTime()->Unit(benchmark::kSecond);
+
+BENCHMARK_CAPTURE(BM_FilmSolverPhases, cpu, Device::Cpu)
+    ->ArgName("L")->Arg(20000)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+BENCHMARK_CAPTURE(BM_FilmSolverPhases, cuda, Device::Cuda)
+    ->ArgName("L")->Arg(20000)->Arg(2000000)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 
 }  // namespace

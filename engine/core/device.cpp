@@ -1,6 +1,7 @@
 // Device selection and the memory functions of both backends. The CUDA
 // runtime is called from this host-compiled file through its C API
 // (cuda_runtime_api.h); no nvcc is needed here.
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -141,8 +142,23 @@ void* deviceAllocate(Device d, std::size_t bytes) {
     }
     requireDevice(d);
 #if defined(RIME_HAS_CUDA)
+    // Stream-ordered allocation from the device's pool, which keeps what is freed: the solvers
+    // make and drop scratch buffers every substep, and cudaMalloc costs tens of microseconds
+    // while cudaFree waits for the whole device. All work runs on the legacy default stream, so
+    // the stream order is the program order.
+    static const bool poolKept = [] {
+        int device = 0;
+        cudaMemPool_t pool{};
+        if (cudaGetDevice(&device) == cudaSuccess && cudaDeviceGetDefaultMemPool(&pool, device) == cudaSuccess) {
+            uint64_t keepAll = UINT64_MAX;
+            cudaMemPoolSetAttribute(pool, cudaMemPoolAttrReleaseThreshold, &keepAll);
+        }
+        cudaGetLastError();
+        return true;
+    }();
+    (void)poolKept;
     void* p = nullptr;
-    RIME_CUDA_CALL(cudaMalloc(&p, bytes));
+    RIME_CUDA_CALL(cudaMallocAsync(&p, bytes, cudaStreamLegacy));
     return p;
 #else
     return nullptr;
@@ -156,7 +172,7 @@ void deviceDeallocate(Device d, void* ptr) noexcept {
         return;
     }
 #if defined(RIME_HAS_CUDA)
-    cudaFree(ptr);
+    cudaFreeAsync(ptr, cudaStreamLegacy);
 #endif
 }
 

@@ -1,6 +1,7 @@
 // Raw allocation and transfer on either device. Host memory is plain
-// (aligned) heap memory; CUDA memory is cudaMalloc'd device memory (not
-// managed memory), so every host<->device transfer is explicit.
+// (aligned) heap memory; CUDA memory is device memory from the stream-ordered
+// pool (cudaMallocAsync; not managed memory), so every host<->device transfer
+// is explicit.
 #pragma once
 
 #include <cstddef>

@@ -444,7 +444,7 @@ void validate(const FilmSetup& s) {
 FilmSolver::FilmSolver(core::Device device, FilmSetup setup)
     : mDevice(device), mSetup(std::move(setup)), mP(mSetup.params), mE(SetKind::E, device),
       mL(SetKind::L, device), mEGrid(device), mLGrid(device), mESave(SetKind::E, device),
-      mLSave(SetKind::L, device) {
+      mLSave(SetKind::L, device), mPhases(device) {
     validate(mSetup);
     const FilmSetup& s = mSetup;
     // Both sets on the same analytic surface with exact normals; areas from the density.
@@ -639,10 +639,13 @@ void FilmSolver::updateSurface() {
     const float h = static_cast<float>(mH);
     mEGrid.build(mE.span<Attr::Position>(), h);
     mESelf = findNeighbors(mEGrid, mE.span<Attr::Position>(), h);
+    mPhases.mark("E neighbours");
     updateGeometry(mE, mESelf);
+    mPhases.mark("E geometry");
     mLGrid.build(mL.span<Attr::Position>(), h);
     mLToE = findNeighbors(mEGrid, mL.span<Attr::Position>(), h);
     mEToL = findNeighbors(mLGrid, mE.span<Attr::Position>(), h);
+    mPhases.mark("L-E neighbours");
     transferWeightSums(d, mL.span<Attr::Position>(), mE.span<Attr::Position>(), mLToE, mWeightSums.span());
     splatConservative(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL, mWeightSums.span(),
                       mL.span<Attr::Volume>(), mEVolume.span());
@@ -660,6 +663,7 @@ void FilmSolver::updateSurface() {
                        mL.span<Attr::Temperature>(), static_cast<float>(mP.ambientTemperature),
                        mE.span<Attr::Temperature>());
     film_solver_kernels::lAreas(d, mL);
+    mPhases.mark("L -> E splat");
 }
 
 void FilmSolver::substep(double dt) {
@@ -673,13 +677,16 @@ void FilmSolver::substep(double dt) {
     const bool pins = mEPinned.size() == ne;
     const double excess = mSetup.closed ? mGasConstant / mGasVolume - mP.ambientPressure : 0.0;
     normalForces(d, nf, mP, excess, dt, mVn.span(), mInvMass.span(), mVnStart.span());
+    mPhases.mark("normal forces");
     if (implicitWaves) {
         if (mCapillaryJacobian.size() != mESelf.pairCount())
             mCapillaryJacobian = core::Buffer<float>(d, mESelf.pairCount());
         curvatureJacobian(d, mE.span<Attr::Position>(), mE.span<Attr::Normal>(), mESelf, mCapillaryJacobian.span());
+        mPhases.mark("capillary Jacobian");
         mLastCapillarySolve = implicitCapillary(d, nf, mESelf, mCapillaryJacobian.span(), mInvMass.span(),
                                                 pins ? mEPinned.span() : core::Span<const uint8_t>{}, mP, dt,
                                                 mVnStart.span(), mVn.span());
+        mPhases.mark("capillary solve");
     } else {
         mLastCapillarySolve = KrylovResult{0, 0.0, true};
     }
@@ -700,12 +707,14 @@ void FilmSolver::substep(double dt) {
         applyGasPressure(d, mE.span<Attr::Area>(), mInvMass.span(), mGasConstant / mGasVolume, mGasVolume, dt,
                          mVnSmooth.span(), implicitWaves ? mVn.span() : core::Span<float>{},
                          pins ? mEPinned.span() : core::Span<const uint8_t>{});
+    mPhases.mark("smoothing, pins, gas");
     // 2. Tangential dynamics: eq. (9), then eq. (1).
     const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
                               mE.span<Attr::Velocity>()};
     mLastSolve = tangentialStep(d, selfContext(mE, mESelf), tf, mP, dt, mGammaSolved, mUt.span());
     if (pins) film_solver_kernels::pinVec(d, ne, mEPinned.data(), mUt.data());
     film_solver_kernels::composeVelocity(d, mE, mVnSmooth.data(), mUt.data());
+    mPhases.mark("tangential (eq. 9, eq. 1)");
     // 3. E -> L, and L's thickness and temperature.
     gatherApic(d, mE, mL, mLToE);
     if (pins) {
@@ -717,6 +726,7 @@ void FilmSolver::substep(double dt) {
         film_solver_kernels::pinVec(d, nl, pin, mL.data<Attr::AffineZ>());
     }
     mMaxDilation = film_solver_kernels::updateLScalars(d, mL, mE, mESplatThickness.data(), mLToE, mP, dt);
+    mPhases.mark("E -> L gather, L scalars");
     // 4. Advect, project L onto E's surface, redistribute E.
     if (mSetup.closed)
         mGasVolume += dt * volumeFlux(d, mE.span<Attr::Area>(), core::Span<const float>(vnMove, ne));
@@ -728,10 +738,12 @@ void FilmSolver::substep(double dt) {
     projectOntoSurface(d, mL.span<Attr::Position>(), mL.span<Attr::Normal>(), mE.span<Attr::Position>(), mLToE,
                        mLPinned.span());
     if (mHasFrame) film_solver_kernels::keepInsideFrame(d, mL, mLPinned.data(), mFrame);
+    mPhases.mark("advect, project L");
     redistributeSurfacePoints(d, mE.span<Attr::Position>(), mE.span<Attr::Normal>(), mESelf,
                               static_cast<float>(mSpacing), static_cast<float>(mP.redistributionStrength),
                               static_cast<float>(mP.redistributionCap), mEFrozen.span(), mScratch.span());
     std::swap(mE.buffer<Attr::Position>(), mScratch);
+    mPhases.mark("redistribute E");
     // 5. Geometry and L -> E of the new state.
     updateSurface();
     mLastDt = dt;
@@ -800,7 +812,9 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
     };
     while (mTime < target) {
         const double remaining = target - mTime;
+        mPhases.restart();
         const StepLimits measured = limits();
+        mPhases.mark("step limits");
         const double limit = measured.limit();
         const bool forced = mSetup.timeStep > 0;
         const double dt = landingSubstep(remaining, (forced ? mSetup.timeStep : limit) * mDtScale);
@@ -815,6 +829,7 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
             continue;
         }
         if (mSetup.guard) saveState();
+        mPhases.mark("guard: save state");
         substep(dt);
         if (mSetup.guard) {
             // L first: it is the material set, where a bad value starts (E's fields are
@@ -864,6 +879,7 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
                   << mP.capillaryTolerance << ")";
                 failure = m.str();
             }
+            mPhases.mark("guard: checks");
             if (!failure.empty()) {
                 restoreState();
                 reduce(failure);

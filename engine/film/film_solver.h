@@ -36,6 +36,7 @@
 #include "core/buffer.h"
 #include "core/device.h"
 #include "core/interrupt.h"
+#include "core/phase_timer.h"
 #include "core/vec.h"
 #include "film/film_params.h"
 #include "film/krylov.h"
@@ -135,6 +136,10 @@ public:
 
     FilmDiagnostics diagnostics() const;
 
+    // Per-stage wall time of advanceTo and substep (off by default: when on, every stage waits
+    // for the device; `rime bench film`'s phase breakdown).
+    core::PhaseTimer& phaseTimer() { return mPhases; }
+
     // Everything the next substep depends on (E, L, the enclosed gas, time, step count and the
     // guard's step cut), for `rime sim --resume`: a solver restored from it continues exactly as
     // the one that wrote it. The neighbourhoods and transfers are re-derived (deterministically)
@@ -177,6 +182,7 @@ private:
     // Guard checkpoint.
     ParticleSet mESave, mLSave;
     double mGasVolumeSave = 0, mMaxDilationSave = 0;
+    core::PhaseTimer mPhases;
 };
 
 }  // namespace rime::film

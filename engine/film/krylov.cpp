@@ -15,6 +15,19 @@ double dotProduct(core::Device d, const double* a, const double* b, int64_t n) {
                         RIME_XPU_LAMBDA(double x, double y) { return x + y; });
 }
 
+// (a.b, a.c) in one pass: on the GPU each reduction is a round trip to the host, and these
+// pairs are needed together. Each component folds in Reduce's fixed order, so the values are
+// the bits of two separate dot products.
+struct DotPair {
+    double first = 0.0, second = 0.0;
+};
+
+DotPair dotProducts(core::Device d, const double* a, const double* b, const double* c, int64_t n) {
+    return core::Reduce(
+        d, n, DotPair{}, RIME_XPU_LAMBDA(int64_t i) { return DotPair{a[i] * b[i], a[i] * c[i]}; },
+        RIME_XPU_LAMBDA(DotPair x, DotPair y) { return DotPair{x.first + y.first, x.second + y.second}; });
+}
+
 // r = b - A x (t is scratch); returns ||r|| / bnorm.
 double trueResidual(core::Device d, const LinearOperator& A, const core::Buffer<double>& bBuf,
                     const core::Buffer<double>& xBuf, core::Buffer<double>& rBuf, core::Buffer<double>& tBuf,
@@ -62,16 +75,18 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
         const double alpha = rho / r0v;
         core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) { s[i] = r[i] - alpha * v[i]; });
         A.apply(sBuf, tBuf);
-        const double tt = dotProduct(d, t, t, n);
-        const double omega = tt > 0.0 ? dotProduct(d, t, s, n) / tt : 0.0;
+        const DotPair ts = dotProducts(d, t, t, s, n);
+        const double tt = ts.first;
+        const double omega = tt > 0.0 ? ts.second / tt : 0.0;
         core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
             x[i] += alpha * p[i] + omega * s[i];
             r[i] = s[i] - omega * t[i];
         });
         ++res.iterations;
-        res.residual = std::sqrt(dotProduct(d, r, r, n)) / bnorm;
+        const DotPair rr = dotProducts(d, r, r, r0, n);
+        res.residual = std::sqrt(rr.first) / bnorm;
         if (omega == 0.0) break;
-        const double rhoNew = dotProduct(d, r0, r, n);
+        const double rhoNew = rr.second;
         const double beta = (rhoNew / rho) * (alpha / omega);
         rho = rhoNew;
         core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) { p[i] = r[i] + beta * (p[i] - omega * v[i]); });

@@ -97,18 +97,25 @@ RIME_XPU_INLINE T divergenceAt(const OperatorContext& c, int64_t i, const core::
 // surfactant solve has no spurious growing modes (see surfactant_solve.h).
 // To first order gradW(B,A) = -gradW(A,B) and this is the SPH sum form
 // sum_B a_B (w_A + w_B) . gradW(A,B).
+// gradW(B,A) in B's tangent plane, for the adjoint below (zero where B's projection of
+// x_B - x_A vanishes).
+RIME_XPU_INLINE core::Vec3f gradWInSourcePlane(const OperatorContext& c, const core::Vec3f& xa, uint32_t b) {
+    const core::Vec3f nb = c.source.N[b];
+    const core::Vec3f d = c.source.P[b] - xa;  // x_B - x_A
+    const core::Vec3f t = d - nb * dot(d, nb);
+    const float r = length(t);
+    core::Vec3f gwb{};
+    if (r > 0.0f) gwb = t * (QuinticKernel::dw2(r, c.radius) / r);
+    return gwb;
+}
+
 template <typename T>
 RIME_XPU_INLINE T adjointDivergenceAt(const OperatorContext& c, int64_t i, const core::Vec3<T>& wa,
                                       const core::Vec3<T>* w) {
     T div = 0;
     const core::Vec3f xa = c.targetP[i];
     c.forEachPair(i, [&](uint32_t b, const core::Vec3f& gw, float) {
-        const core::Vec3f nb = c.source.N[b];
-        const core::Vec3f d = c.source.P[b] - xa;  // x_B - x_A
-        const core::Vec3f t = d - nb * dot(d, nb);
-        const float r = length(t);
-        core::Vec3f gwb{};
-        if (r > 0.0f) gwb = t * (QuinticKernel::dw2(r, c.radius) / r);
+        const core::Vec3f gwb = gradWInSourcePlane(c, xa, b);
         const core::Vec3<T>& wb = w[b];
         div += static_cast<T>(c.source.area[b]) *
                ((wa.x * gw.x + wa.y * gw.y + wa.z * gw.z) - (wb.x * gwb.x + wb.y * gwb.y + wb.z * gwb.z));

@@ -18,12 +18,14 @@ void countPairs(core::Device device, const OperatorContext c, uint64_t* count) {
 }
 
 void fillPairs(core::Device device, const OperatorContext c, const uint64_t* offsets,
-               uint32_t* source, core::Vec3f* gradW, float* lap) {
+               uint32_t* source, core::Vec3f* gradW, core::Vec3f* gradWSource, float* lap) {
     core::ParallelFor(device, c.targetCount, RIME_XPU_LAMBDA(int64_t i) {
         uint64_t k = offsets[i];
+        const core::Vec3f xa = c.targetP[i];
         c.forEachPair(i, [&](uint32_t b, const core::Vec3f& gw, float r3) {
             source[k] = b;
             gradW[k] = gw;
+            gradWSource[k] = gradWInSourcePlane(c, xa, b);
             // The expression laplacianAt evaluates, so cached and uncached sums agree bit for bit.
             lap[k] = c.source.area[b] * 2.0f * length(gw) / r3;
             ++k;
@@ -42,8 +44,10 @@ PairTable::PairTable(core::Device device, const OperatorContext& c) {
     const uint64_t total = core::ExclusiveScan(device, counts.data(), mOffsets.data(), n + 1);
     mSource = core::Buffer<uint32_t>(device, static_cast<int64_t>(total));
     mGradW = core::Buffer<core::Vec3f>(device, static_cast<int64_t>(total));
+    mGradWSource = core::Buffer<core::Vec3f>(device, static_cast<int64_t>(total));
     mLapWeight = core::Buffer<float>(device, static_cast<int64_t>(total));
-    fillPairs(device, c, mOffsets.data(), mSource.data(), mGradW.data(), mLapWeight.data());
+    fillPairs(device, c, mOffsets.data(), mSource.data(), mGradW.data(), mGradWSource.data(),
+              mLapWeight.data());
 }
 
 }  // namespace rime::film

@@ -1,7 +1,7 @@
 // The eq. (12) pair geometry of an OperatorContext, evaluated once and cached: for every
 // target A, the contributing sources B (normal filter passed, r > 0, inside the support) with
-// ∇W̄(A,B) and the Laplacian weight a_B 2|∇W̄(A,B)| / |x_A − x_B|, in the neighbourhood's
-// order. Why: OperatorContext::forEachPair re-derives the projection, the kernel derivative
+// ∇W̄(A,B), ∇W̄(B,A) in B's plane and the Laplacian weight a_B 2|∇W̄(A,B)| / |x_A − x_B|,
+// in the neighbourhood's order. Why: OperatorContext::forEachPair re-derives the projection, the kernel derivative
 // and two square roots on every call, and a solver that applies several operators per
 // substep on geometry that changes far less often (the dendrite solver: never, on a flat
 // patch; the film: once per geometry update) pays that cost four or five times per pair.
@@ -22,11 +22,40 @@ namespace rime::film {
 struct PairView {
     const uint64_t* offsets = nullptr;  // targetCount + 1
     const uint32_t* source = nullptr;
-    const core::Vec3f* gradW = nullptr;  // ∇W̄(A,B)
-    const float* lapWeight = nullptr;    // a_B 2|∇W̄(A,B)| / |x_A − x_B|
+    const core::Vec3f* gradW = nullptr;        // ∇W̄(A,B)
+    const core::Vec3f* gradWSource = nullptr;  // ∇W̄(B,A) in B's plane (adjointDivergenceAt)
+    const float* lapWeight = nullptr;          // a_B 2|∇W̄(A,B)| / |x_A − x_B|
     RIME_XPU_INLINE uint64_t begin(int64_t i) const { return offsets[i]; }
     RIME_XPU_INLINE uint64_t end(int64_t i) const { return offsets[i + 1]; }
 };
+
+// gradientAt and adjointDivergenceAt on the cached geometry: the same sums in the same order,
+// so the same bits. `area` is the context's source areas.
+template <typename T>
+RIME_XPU_INLINE core::Vec3<T> gradientAt(const PairView& pv, const float* area, int64_t i, T qa, const T* q) {
+    core::Vec3<T> g{};
+    for (uint64_t k = pv.begin(i); k < pv.end(i); ++k) {
+        const uint32_t b = pv.source[k];
+        const core::Vec3f gw = pv.gradW[k];
+        const T s = static_cast<T>(area[b]) * (q[b] - qa);
+        g += core::Vec3<T>{gw.x * s, gw.y * s, gw.z * s};
+    }
+    return g;
+}
+
+template <typename T>
+RIME_XPU_INLINE T adjointDivergenceAt(const PairView& pv, const float* area, int64_t i, const core::Vec3<T>& wa,
+                                      const core::Vec3<T>* w) {
+    T div = 0;
+    for (uint64_t k = pv.begin(i); k < pv.end(i); ++k) {
+        const uint32_t b = pv.source[k];
+        const core::Vec3f gw = pv.gradW[k], gwb = pv.gradWSource[k];
+        const core::Vec3<T>& wb = w[b];
+        div += static_cast<T>(area[b]) *
+               ((wa.x * gw.x + wa.y * gw.y + wa.z * gw.z) - (wb.x * gwb.x + wb.y * gwb.y + wb.z * gwb.z));
+    }
+    return div;
+}
 
 class PairTable {
 public:
@@ -35,7 +64,7 @@ public:
     PairTable(core::Device device, const OperatorContext& context);
 
     PairView view() const {
-        return {mOffsets.data(), mSource.data(), mGradW.data(), mLapWeight.data()};
+        return {mOffsets.data(), mSource.data(), mGradW.data(), mGradWSource.data(), mLapWeight.data()};
     }
     int64_t pairCount() const { return mSource.size(); }
     int64_t targetCount() const { return mOffsets.size() > 0 ? mOffsets.size() - 1 : 0; }
@@ -43,7 +72,7 @@ public:
 private:
     core::Buffer<uint64_t> mOffsets;
     core::Buffer<uint32_t> mSource;
-    core::Buffer<core::Vec3f> mGradW;
+    core::Buffer<core::Vec3f> mGradW, mGradWSource;
     core::Buffer<float> mLapWeight;
 };
 

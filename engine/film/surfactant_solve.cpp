@@ -48,7 +48,7 @@ SurfactantSystem::SurfactantSystem(core::Device d, const OperatorContext& c,
                                    core::Span<const float> gammaStar, core::Span<const float> thickness,
                                    core::Span<const float> temperature, const SurfactantParams& params)
     : mDevice(d), mC(c), mParams(params), mC0(d, c.targetCount), mK(d, c.targetCount),
-      mB(d, c.targetCount), mGrad(d, c.targetCount) {
+      mB(d, c.targetCount), mPairs(d, c), mGrad(d, c.targetCount) {
     const int64_t n = c.targetCount;
     if (gammaStar.size() != n || thickness.size() != n || temperature.size() != n)
         throw Error("surfactant system: field sizes do not match the surface set");
@@ -57,16 +57,18 @@ SurfactantSystem::SurfactantSystem(core::Device d, const OperatorContext& c,
 }
 
 void SurfactantSystem::apply(const core::Buffer<double>& xBuf, core::Buffer<double>& yBuf) const {
-    const OperatorContext c = mC;
+    const PairView pv = mPairs.view();
+    const float* area = mC.source.area;
     const double* x = xBuf.data();
     double* y = yBuf.data();
     Vec3d* g = mGrad.data();
     const double* c0 = mC0.data();
     const double* k = mK.data();
     const Vec3d* b = mB.data();
-    core::ParallelFor(mDevice, c.targetCount, RIME_XPU_LAMBDA(int64_t i) { g[i] = gradientAt<double>(c, i, x[i], x); });
-    core::ParallelFor(mDevice, c.targetCount, RIME_XPU_LAMBDA(int64_t i) {
-        y[i] = c0[i] * x[i] + dot(b[i], g[i]) + k[i] * adjointDivergenceAt<double>(c, i, g[i], g);
+    core::ParallelFor(mDevice, mC.targetCount,
+                      RIME_XPU_LAMBDA(int64_t i) { g[i] = gradientAt<double>(pv, area, i, x[i], x); });
+    core::ParallelFor(mDevice, mC.targetCount, RIME_XPU_LAMBDA(int64_t i) {
+        y[i] = c0[i] * x[i] + dot(b[i], g[i]) + k[i] * adjointDivergenceAt<double>(pv, area, i, g[i], g);
     });
 }
 

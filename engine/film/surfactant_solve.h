@@ -23,6 +23,7 @@
 #include "core/vec.h"
 #include "film/krylov.h"
 #include "film/operators.h"
+#include "film/pair_table.h"
 
 namespace rime::film {
 
@@ -63,6 +64,7 @@ private:
     SurfactantParams mParams;
     core::Buffer<double> mC0, mK;
     core::Buffer<core::Vec3d> mB;
+    PairTable mPairs;  // the context's pair geometry: apply() runs two sums over it per product
     mutable core::Buffer<core::Vec3d> mGrad;  // scratch of apply()
 };
 

@@ -1,0 +1,40 @@
+// Wall time per named phase of a repeated computation (the film substep's stages), for the
+// benchmarks' breakdowns. Disabled (the default) it costs one branch per mark. Enabled, every
+// mark waits for the device first, so the phases are timed honestly but the whole runs
+// slower: never leave it on in a timing of the whole.
+#pragma once
+
+#include <chrono>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/device.h"
+
+namespace rime::core {
+
+class PhaseTimer {
+public:
+    explicit PhaseTimer(Device device = Device::Cpu) : mDevice(device) {}
+
+    void enable(bool on) {
+        mEnabled = on;
+        restart();
+    }
+    bool enabled() const { return mEnabled; }
+    // Starts the clock for the next phase without charging the time since the last mark.
+    void restart();
+    // Charges the time since the last mark (or restart) to `phase` and restarts the clock.
+    void mark(const char* phase);
+    // (phase, total seconds) in the order the phases were first marked.
+    const std::vector<std::pair<std::string, double>>& totals() const { return mTotals; }
+    void clear() { mTotals.clear(); }
+
+private:
+    Device mDevice;
+    bool mEnabled = false;
+    std::chrono::steady_clock::time_point mLast{};
+    std::vector<std::pair<std::string, double>> mTotals;
+};
+
+}  // namespace rime::core
