@@ -4,6 +4,7 @@
 //   Reduce(device, n, identity, f, op)     op-fold of f(i), fixed block order
 //                                          (op associative and commutative:
 //                                          CUDA folds interleaved subsequences)
+//   ReduceInto(device, n, id, f, op, out)  the same, left in device memory
 //   ExclusiveScan(device, in, out, n)      prefix sums, returns the total
 //   SortByKey(device, keys, values, n)     stable radix sort of (key, value)
 //   Compact(device, n, pred, outIndices)   stable list of i with pred(i)
@@ -94,6 +95,22 @@ T Reduce(Device device, int64_t n, T identity, F f, Op op) {
     T total = identity;
     for (const T& p : partial) total = op(total, p);
     return total;
+}
+
+// Reduce with the result stored to *out (resident on `device`) instead of returned: on CUDA
+// nothing waits for it, so kernels queued next may read it without a round trip to the host.
+// The same bits as Reduce.
+template <typename T, typename F, typename Op>
+void ReduceInto(Device device, int64_t n, T identity, F f, Op op, T* out) {
+    if (device == Device::Cuda) {
+#if defined(RIME_XPU_LAUNCH)
+        cuda::reduceInto(n, identity, f, op, out);
+        return;
+#else
+        detail::cudaLaunchUnavailable("ReduceInto");
+#endif
+    }
+    *out = Reduce(device, n, identity, f, op);
 }
 
 // Prefix sums: out[i] = in[0] + ... + in[i-1]; returns the sum of all n.

@@ -752,8 +752,7 @@ void FilmSolver::substep(double dt) {
 StepLimits FilmSolver::limits() const {
     StepInputs in;
     in.spacing = mSpacing;
-    in.maxSpeed = std::max(film_solver_kernels::maxSpeed(mDevice, mE.data<Attr::Velocity>(), mE.size()),
-                           film_solver_kernels::maxSpeed(mDevice, mL.data<Attr::Velocity>(), mL.size()));
+    in.maxSpeed = maxParticleSpeed();
     in.capillarySpeed = film_solver_kernels::maxCapillarySpeed(mDevice, mE, mEConcentration.data(), mP);
     const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
                               mE.span<Attr::Velocity>()};
@@ -855,7 +854,7 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
                 }
             }
             if (failure.empty()) {
-                const double moved = diagnostics().maxSpeed * dt;
+                const double moved = maxParticleSpeed() * dt;
                 if (moved > kGuardDisplacement * mSpacing) {
                     std::ostringstream m;
                     m << "film: step " << mStep << " (t = " << mTime << " s, substep " << dt
@@ -910,9 +909,13 @@ FilmDiagnostics FilmSolver::diagnostics() const {
         r.gasVolume = mGasVolume;
         r.gasExcessPressure = mGasConstant / mGasVolume - mP.ambientPressure;
     }
-    r.maxSpeed = std::max(maxSpeed(mDevice, mE.data<Attr::Velocity>(), mE.size()),
-                          maxSpeed(mDevice, mL.data<Attr::Velocity>(), mL.size()));
+    r.maxSpeed = maxParticleSpeed();
     return r;
+}
+
+double FilmSolver::maxParticleSpeed() const {
+    return std::max(film_solver_kernels::maxSpeed(mDevice, mE.data<Attr::Velocity>(), mE.size()),
+                    film_solver_kernels::maxSpeed(mDevice, mL.data<Attr::Velocity>(), mL.size()));
 }
 
 }  // namespace rime::film

@@ -153,6 +153,7 @@ private:
     void saveState();
     void restoreState();
     std::string guardMessage(const GuardFinding& f, bool onE, double dt) const;
+    double maxParticleSpeed() const;  // m/s, over E and L
 
     core::Device mDevice;
     FilmSetup mSetup;

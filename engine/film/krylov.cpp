@@ -1,6 +1,7 @@
 #include "film/krylov.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <vector>
 
@@ -15,18 +16,11 @@ double dotProduct(core::Device d, const double* a, const double* b, int64_t n) {
                         RIME_XPU_LAMBDA(double x, double y) { return x + y; });
 }
 
-// (a.b, a.c) in one pass: on the GPU each reduction is a round trip to the host, and these
-// pairs are needed together. Each component folds in Reduce's fixed order, so the values are
-// the bits of two separate dot products.
+// Two dot products in one pass (BiCGSTAB needs them together). Each component folds in
+// Reduce's fixed order, so the values are the bits of two separate dot products.
 struct DotPair {
     double first = 0.0, second = 0.0;
 };
-
-DotPair dotProducts(core::Device d, const double* a, const double* b, const double* c, int64_t n) {
-    return core::Reduce(
-        d, n, DotPair{}, RIME_XPU_LAMBDA(int64_t i) { return DotPair{a[i] * b[i], a[i] * c[i]}; },
-        RIME_XPU_LAMBDA(DotPair x, DotPair y) { return DotPair{x.first + y.first, x.second + y.second}; });
-}
 
 // r = b - A x (t is scratch); returns ||r|| / bnorm.
 double trueResidual(core::Device d, const LinearOperator& A, const core::Buffer<double>& bBuf,
@@ -48,6 +42,26 @@ KrylovResult solveLinear(core::Device d, const LinearOperator& A, const core::Bu
                                                  : bicgstab(d, A, b, x, options);
 }
 
+namespace {
+
+// BiCGSTAB's scalars, resident on the solver's device: the iteration runs without a round trip
+// to the host; the host reads `stop` every few iterations (kStopCheckInterval). Once `stop` is
+// set every later update is skipped on the device, so the iterate is the one a check after each
+// iteration would have returned.
+struct BiCgStabScalars {
+    double rho = 0, alpha = 0, omega = 0, beta = 0, bnorm = 0, tolerance = 0, residual = 0;
+    double r0v = 0;
+    DotPair tts, rrr0;  // (t.t, t.s) and (r.r, r.r0)
+    int32_t iterations = 0;
+    int32_t stop = 0;  // 1: residual reached (or not finite), 2: breakdown (r0.v = 0 or omega = 0)
+};
+
+// The queued kernels' cost is a few microseconds each; a check costs a round trip. On the CPU
+// every check is free.
+constexpr int kStopCheckInterval = 4;
+
+}  // namespace
+
 KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffer<double>& bBuf,
                       core::Buffer<double>& xBuf, const KrylovOptions& opt) {
     const int64_t n = bBuf.size();
@@ -63,34 +77,83 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
         return res;
     }
     res.residual = trueResidual(d, A, bBuf, xBuf, rBuf, tBuf, bnorm);
+    if (!(res.residual > opt.tolerance) || opt.maxIterations <= 0) {
+        res.converged = res.residual <= opt.tolerance;
+        return res;
+    }
     core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
         r0[i] = r[i];
         p[i] = r[i];
     });
-    double rho = dotProduct(d, r0, r, n);
-    while (res.iterations < opt.maxIterations && res.residual > opt.tolerance) {
+    BiCgStabScalars init;
+    init.rho = dotProduct(d, r0, r, n);
+    init.bnorm = bnorm;
+    init.tolerance = opt.tolerance;
+    init.residual = res.residual;
+    core::Buffer<BiCgStabScalars> scalars(d, 1);
+    core::deviceCopy(scalars.data(), d, &init, core::Device::Cpu, sizeof(init));
+    BiCgStabScalars* sc = scalars.data();
+    const int checkEvery = d == core::Device::Cpu ? 1 : kStopCheckInterval;
+    for (int it = 0; it < opt.maxIterations; ++it) {
         A.apply(pBuf, vBuf);
-        const double r0v = dotProduct(d, r0, v, n);
-        if (r0v == 0.0 || !std::isfinite(r0v)) break;  // breakdown
-        const double alpha = rho / r0v;
-        core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) { s[i] = r[i] - alpha * v[i]; });
-        A.apply(sBuf, tBuf);
-        const DotPair ts = dotProducts(d, t, t, s, n);
-        const double tt = ts.first;
-        const double omega = tt > 0.0 ? ts.second / tt : 0.0;
-        core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
-            x[i] += alpha * p[i] + omega * s[i];
-            r[i] = s[i] - omega * t[i];
+        core::ReduceInto(d, n, 0.0, RIME_XPU_LAMBDA(int64_t i) { return r0[i] * v[i]; },
+                         RIME_XPU_LAMBDA(double a, double b) { return a + b; }, &sc->r0v);
+        core::ParallelFor(d, 1, RIME_XPU_LAMBDA(int64_t) {
+            if (sc->stop) return;
+            const double r0v = sc->r0v;
+            if (r0v == 0.0 || !(fabs(r0v) <= DBL_MAX)) sc->stop = 2;  // breakdown (or not finite)
+            else sc->alpha = sc->rho / r0v;
         });
-        ++res.iterations;
-        const DotPair rr = dotProducts(d, r, r, r0, n);
-        res.residual = std::sqrt(rr.first) / bnorm;
-        if (omega == 0.0) break;
-        const double rhoNew = rr.second;
-        const double beta = (rhoNew / rho) * (alpha / omega);
-        rho = rhoNew;
-        core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) { p[i] = r[i] + beta * (p[i] - omega * v[i]); });
+        core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+            if (!sc->stop) s[i] = r[i] - sc->alpha * v[i];
+        });
+        A.apply(sBuf, tBuf);
+        core::ReduceInto(
+            d, n, DotPair{}, RIME_XPU_LAMBDA(int64_t i) { return DotPair{t[i] * t[i], t[i] * s[i]}; },
+            RIME_XPU_LAMBDA(DotPair a, DotPair b) { return DotPair{a.first + b.first, a.second + b.second}; },
+            &sc->tts);
+        core::ParallelFor(d, 1, RIME_XPU_LAMBDA(int64_t) {
+            if (sc->stop) return;
+            const double tt = sc->tts.first;
+            sc->omega = tt > 0.0 ? sc->tts.second / tt : 0.0;
+        });
+        core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+            if (sc->stop) return;
+            x[i] += sc->alpha * p[i] + sc->omega * s[i];
+            r[i] = s[i] - sc->omega * t[i];
+        });
+        core::ReduceInto(
+            d, n, DotPair{}, RIME_XPU_LAMBDA(int64_t i) { return DotPair{r[i] * r[i], r[i] * r0[i]}; },
+            RIME_XPU_LAMBDA(DotPair a, DotPair b) { return DotPair{a.first + b.first, a.second + b.second}; },
+            &sc->rrr0);
+        core::ParallelFor(d, 1, RIME_XPU_LAMBDA(int64_t) {
+            if (sc->stop) return;
+            ++sc->iterations;
+            sc->residual = sqrt(sc->rrr0.first) / sc->bnorm;
+            if (!(sc->residual > sc->tolerance)) {
+                sc->stop = 1;
+                return;
+            }
+            if (sc->omega == 0.0) {
+                sc->stop = 2;
+                return;
+            }
+            const double rhoNew = sc->rrr0.second;
+            sc->beta = (rhoNew / sc->rho) * (sc->alpha / sc->omega);
+            sc->rho = rhoNew;
+        });
+        core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+            if (!sc->stop) p[i] = r[i] + sc->beta * (p[i] - sc->omega * v[i]);
+        });
+        if ((it + 1) % checkEvery == 0 || it + 1 == opt.maxIterations) {
+            int32_t stop = 0;
+            core::deviceCopy(&stop, core::Device::Cpu, &sc->stop, d, sizeof(stop));
+            if (stop) break;
+        }
     }
+    BiCgStabScalars last;
+    core::deviceCopy(&last, core::Device::Cpu, sc, d, sizeof(last));
+    res.iterations = last.iterations;
     // The recurrence drifts from the true residual; report the true one.
     res.residual = trueResidual(d, A, bBuf, xBuf, rBuf, tBuf, bnorm);
     res.converged = res.residual <= opt.tolerance;

@@ -142,7 +142,9 @@ TEST_P(FilmGeometryTest, CurvatureJacobianPredictsTheFittedCurvatureChange) {
             EXPECT_LE(err.relative(), 0.05);
             EXPECT_GE(pa / aa, 0.98);
         }
-        if (mode == 2) EXPECT_LE(cont.relative(), n == 1200 ? 0.1 : 0.01);
+        if (mode == 2) {
+            EXPECT_LE(cont.relative(), n == 1200 ? 0.1 : 0.01);
+        }
     }
     }
 }

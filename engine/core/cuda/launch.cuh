@@ -103,4 +103,32 @@ T reduce(int64_t n, T identity, F f, Op op) {
     return total;
 }
 
+// The partials in block order by one thread: the host fold of reduce(), on the device.
+template <typename T, typename Op>
+__global__ void combinePartialsKernel(const T* partial, int64_t blocks, T identity, Op op, T* out) {
+    T total = identity;
+    for (int64_t b = 0; b < blocks; ++b) total = op(total, partial[b]);
+    *out = total;
+}
+
+// reduce() with the total left in device memory and no wait: the host goes on queueing work
+// that reads *out (a Krylov solve's scalars). The scratch partials stay valid because every
+// later lease's kernels run after combinePartialsKernel on the one (legacy default) stream.
+template <typename T, typename F, typename Op>
+void reduceInto(int64_t n, T identity, F f, Op op, T* out) {
+    static_assert(std::is_trivially_copyable_v<T>, "reduceInto writes T with a plain store");
+    constexpr int64_t kElems = 4096;  // == core::kBlock
+    const int64_t blocks = (n + kElems - 1) / kElems;
+    if (blocks > INT_MAX) throw CudaError("ReduceInto: input too large for one grid");
+    ScratchLease scratch(sizeof(T) * static_cast<size_t>(blocks > 0 ? blocks : 1));
+    T* partial = static_cast<T*>(scratch.data());
+    if (blocks > 0) {
+        reduceKernel<kElems><<<static_cast<unsigned>(blocks), kThreads>>>(n, identity, f, op, partial);
+        RIME_CUDA_CHECK(cudaGetLastError());
+    }
+    combinePartialsKernel<<<1, 1>>>(partial, blocks, identity, op, out);
+    RIME_CUDA_CHECK(cudaGetLastError());
+    RIME_CUDA_DEBUG_SYNC();
+}
+
 }  // namespace rime::core::cuda
