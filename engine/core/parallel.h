@@ -5,6 +5,7 @@
 //                                          (op associative and commutative:
 //                                          CUDA folds interleaved subsequences)
 //   ReduceInto(device, n, id, f, op, out)  the same, left in device memory
+//   RowFold(device, n, offsets, id, term, op, finish)  per-row folds of a CSR list
 //   ExclusiveScan(device, in, out, n)      prefix sums, returns the total
 //   SortByKey(device, keys, values, n)     stable radix sort of (key, value)
 //   Compact(device, n, pred, outIndices)   stable list of i with pred(i)
@@ -111,6 +112,32 @@ void ReduceInto(Device device, int64_t n, T identity, F f, Op op, T* out) {
 #endif
     }
     *out = Reduce(device, n, identity, f, op);
+}
+
+// Per-row folds over a CSR list (a neighbourhood): for each row i in [0, n), the op-fold of
+// term(i, k) over k in [offsets[i], offsets[i+1]) from `identity`, handed to finish(i, total).
+// The CPU folds each row in k order (the plain loop's bits); CUDA gives each row a warp,
+// whose lanes fold interleaved terms, combined in lane order: deterministic, equal to the CPU
+// to rounding. Why: a thread per row leaves a short list of long rows (E points gathering
+// hundreds of L neighbours) to a few of the GPU's threads, each walking its row serially.
+template <typename T, typename Term, typename Op, typename Finish>
+void RowFold(Device device, int64_t n, const uint64_t* offsets, T identity, Term term, Op op, Finish finish) {
+    if (n <= 0) return;
+    if (device == Device::Cuda) {
+#if defined(RIME_XPU_LAUNCH)
+        cuda::rowFold(n, offsets, identity, term, op, finish);
+        return;
+#else
+        detail::cudaLaunchUnavailable("RowFold");
+#endif
+    }
+    detail::cpuParallelFor(n, 64, [&](int64_t begin, int64_t end) {
+        for (int64_t i = begin; i < end; ++i) {
+            T acc = identity;
+            for (uint64_t k = offsets[i]; k < offsets[i + 1]; ++k) acc = op(acc, term(i, k));
+            finish(i, acc);
+        }
+    });
 }
 
 // Prefix sums: out[i] = in[0] + ... + in[i-1]; returns the sum of all n.

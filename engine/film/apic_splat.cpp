@@ -25,20 +25,22 @@ void splatMomentumApic(core::Device d, const ParticleSet& e, const ParticleSet& 
     const float* V = l.data<Attr::Volume>();
     const float* S = weightSums.data();
     Vec3f* o = out.data();
-    core::ParallelFor(d, e.size(), RIME_XPU_LAMBDA(int64_t i) {
-        Vec3d acc{};
-        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+    core::RowFold(
+        d, e.size(), nb.offsets, Vec3d{},
+        RIME_XPU_LAMBDA(int64_t i, uint64_t k) {
             const uint32_t p = nb.indices[k];
             // The same float expression as transferWeightSums, so p's weights sum to S_p.
             const float w = QuinticKernel::w3(length(xl[p] - xe[i]), h);
-            if (w == 0.0f) continue;
+            if (w == 0.0f) return Vec3d{};
             const Vec3f dx = xe[i] - xl[p];
             const Vec3f v = vl[p] + Vec3f{dot(cx[p], dx), dot(cy[p], dx), dot(cz[p], dx)};
             const double f = static_cast<double>(w) / S[p] * V[p];
-            acc += Vec3d{f * v.x, f * v.y, f * v.z};
-        }
-        o[i] = {static_cast<float>(acc.x), static_cast<float>(acc.y), static_cast<float>(acc.z)};
-    });
+            return Vec3d{f * v.x, f * v.y, f * v.z};
+        },
+        RIME_XPU_LAMBDA(const Vec3d& x, const Vec3d& y) { return x + y; },
+        RIME_XPU_LAMBDA(int64_t i, const Vec3d& t) {
+            o[i] = {static_cast<float>(t.x), static_cast<float>(t.y), static_cast<float>(t.z)};
+        });
 }
 
 }  // namespace rime::film

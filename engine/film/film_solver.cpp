@@ -412,6 +412,9 @@ core::Buffer<uint8_t> ringMask(const ParticleSet& set, Vec3f c, double d, double
 // neighbourhoods; the advective limit allows advectiveCfl = 1 dx_E).
 constexpr double kGuardStepFactor = 2.0;
 constexpr double kGuardDisplacement = 2.0;
+// The guard's cut is undone one halving at a time, after this many accepted substeps since the
+// last cut or undo: a single thin spot must not halve the rest of a long run.
+constexpr uint64_t kGuardRecoverySteps = 10;
 
 void validate(const FilmSetup& s) {
     auto fail = [](const std::string& what) { throw InputError("film: " + what); };
@@ -547,7 +550,7 @@ FilmSolver::FilmSolver(core::Device device, FilmSetup setup)
 
 namespace {
 
-constexpr char kCheckpointMagic[8] = {'R', 'I', 'M', 'E', 'F', 'C', 'K', '1'};
+constexpr char kCheckpointMagic[8] = {'R', 'I', 'M', 'E', 'F', 'C', 'K', '2'};
 
 template <typename T>
 void putValue(std::vector<std::byte>& out, const T& v) {
@@ -575,6 +578,7 @@ std::vector<std::byte> FilmSolver::checkpoint() const {
     putValue(out, mTime);
     putValue(out, mStep);
     putValue(out, mDtScale);
+    putValue(out, mDtScaleStep);
     putValue(out, static_cast<int32_t>(mReductions));
     putValue(out, mGasConstant);
     putValue(out, mGasVolume);
@@ -600,6 +604,7 @@ void FilmSolver::restore(const std::byte* bytes, std::size_t size) {
     const double time = takeValue<double>(p, end);
     const uint64_t step = takeValue<uint64_t>(p, end);
     const double dtScale = takeValue<double>(p, end);
+    const uint64_t dtScaleStep = takeValue<uint64_t>(p, end);
     const int32_t reductions = takeValue<int32_t>(p, end);
     const double gasConstant = takeValue<double>(p, end);
     const double gasVolume = takeValue<double>(p, end);
@@ -622,6 +627,7 @@ void FilmSolver::restore(const std::byte* bytes, std::size_t size) {
     mTime = time;
     mStep = step;
     mDtScale = dtScale;
+    mDtScaleStep = dtScaleStep;
     mReductions = reductions;
     mGasConstant = gasConstant;
     mGasVolume = gasVolume;
@@ -807,6 +813,7 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
             throw Error(failure + "; the guard cut the substep " + std::to_string(mP.maxReductions) +
                         " times and it still fails");
         mDtScale *= 0.5;
+        mDtScaleStep = mStep;
         core::logWarning(failure, "; substep halved");
     };
     while (mTime < target) {
@@ -888,6 +895,10 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
         failuresInARow = 0;
         mTime = dt == remaining ? target : mTime + dt;
         ++mStep;
+        if (mDtScale < 1.0 && mStep - mDtScaleStep >= kGuardRecoverySteps) {
+            mDtScale = std::min(1.0, 2.0 * mDtScale);
+            mDtScaleStep = mStep;
+        }
         if (interrupter) interrupter->poll();
     }
 }

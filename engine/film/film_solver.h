@@ -113,6 +113,9 @@ public:
     double time() const { return mTime; }
     uint64_t steps() const { return mStep; }
     int guardReductions() const { return mReductions; }
+    // The guard's current cut of the substep (1: none; halved per failure, doubled back after
+    // each 10 accepted substeps).
+    double guardStepScale() const { return mDtScale; }
     double lastSubstep() const { return mLastDt; }
     // The limits measured on the current state (what the next automatic substep obeys).
     StepLimits limits() const;
@@ -177,6 +180,7 @@ private:
     double mGasVolume = 0;    // m^3
     double mMaxDilation = 0;  // max |div_s v| on L, last substep
     double mTime = 0, mLastDt = 0, mDtScale = 1;
+    uint64_t mDtScaleStep = 0;  // mStep at the guard's last cut or undo of one
     uint64_t mStep = 0;
     int mReductions = 0;
     KrylovResult mLastSolve, mLastCapillarySolve;

@@ -29,32 +29,24 @@ struct PairView {
     RIME_XPU_INLINE uint64_t end(int64_t i) const { return offsets[i + 1]; }
 };
 
-// gradientAt and adjointDivergenceAt on the cached geometry: the same sums in the same order,
-// so the same bits. `area` is the context's source areas.
+// The terms of gradientAt and adjointDivergenceAt for cached pair k (target A = the row):
+// folded in k order (core::RowFold on the CPU) they give the uncached sums' bits.
 template <typename T>
-RIME_XPU_INLINE core::Vec3<T> gradientAt(const PairView& pv, const float* area, int64_t i, T qa, const T* q) {
-    core::Vec3<T> g{};
-    for (uint64_t k = pv.begin(i); k < pv.end(i); ++k) {
-        const uint32_t b = pv.source[k];
-        const core::Vec3f gw = pv.gradW[k];
-        const T s = static_cast<T>(area[b]) * (q[b] - qa);
-        g += core::Vec3<T>{gw.x * s, gw.y * s, gw.z * s};
-    }
-    return g;
+RIME_XPU_INLINE core::Vec3<T> gradientTerm(const PairView& pv, const float* area, uint64_t k, T qa, const T* q) {
+    const uint32_t b = pv.source[k];
+    const core::Vec3f gw = pv.gradW[k];
+    const T s = static_cast<T>(area[b]) * (q[b] - qa);
+    return core::Vec3<T>{gw.x * s, gw.y * s, gw.z * s};
 }
 
 template <typename T>
-RIME_XPU_INLINE T adjointDivergenceAt(const PairView& pv, const float* area, int64_t i, const core::Vec3<T>& wa,
-                                      const core::Vec3<T>* w) {
-    T div = 0;
-    for (uint64_t k = pv.begin(i); k < pv.end(i); ++k) {
-        const uint32_t b = pv.source[k];
-        const core::Vec3f gw = pv.gradW[k], gwb = pv.gradWSource[k];
-        const core::Vec3<T>& wb = w[b];
-        div += static_cast<T>(area[b]) *
-               ((wa.x * gw.x + wa.y * gw.y + wa.z * gw.z) - (wb.x * gwb.x + wb.y * gwb.y + wb.z * gwb.z));
-    }
-    return div;
+RIME_XPU_INLINE T adjointDivergenceTerm(const PairView& pv, const float* area, uint64_t k,
+                                        const core::Vec3<T>& wa, const core::Vec3<T>* w) {
+    const uint32_t b = pv.source[k];
+    const core::Vec3f gw = pv.gradW[k], gwb = pv.gradWSource[k];
+    const core::Vec3<T>& wb = w[b];
+    return static_cast<T>(area[b]) *
+           ((wa.x * gw.x + wa.y * gw.y + wa.z * gw.z) - (wb.x * gwb.x + wb.y * gwb.y + wb.z * gwb.z));
 }
 
 class PairTable {

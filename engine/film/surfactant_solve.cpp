@@ -65,11 +65,16 @@ void SurfactantSystem::apply(const core::Buffer<double>& xBuf, core::Buffer<doub
     const double* c0 = mC0.data();
     const double* k = mK.data();
     const Vec3d* b = mB.data();
-    core::ParallelFor(mDevice, mC.targetCount,
-                      RIME_XPU_LAMBDA(int64_t i) { g[i] = gradientAt<double>(pv, area, i, x[i], x); });
-    core::ParallelFor(mDevice, mC.targetCount, RIME_XPU_LAMBDA(int64_t i) {
-        y[i] = c0[i] * x[i] + dot(b[i], g[i]) + k[i] * adjointDivergenceAt<double>(pv, area, i, g[i], g);
-    });
+    core::RowFold(
+        mDevice, mC.targetCount, pv.offsets, Vec3d{},
+        RIME_XPU_LAMBDA(int64_t i, uint64_t kk) { return gradientTerm<double>(pv, area, kk, x[i], x); },
+        RIME_XPU_LAMBDA(const Vec3d& u, const Vec3d& w) { return u + w; },
+        RIME_XPU_LAMBDA(int64_t i, const Vec3d& total) { g[i] = total; });
+    core::RowFold(
+        mDevice, mC.targetCount, pv.offsets, 0.0,
+        RIME_XPU_LAMBDA(int64_t i, uint64_t kk) { return adjointDivergenceTerm<double>(pv, area, kk, g[i], g); },
+        RIME_XPU_LAMBDA(double u, double w) { return u + w; },
+        RIME_XPU_LAMBDA(int64_t i, double div) { y[i] = c0[i] * x[i] + dot(b[i], g[i]) + k[i] * div; });
 }
 
 core::Buffer<double> SurfactantSystem::rhs(core::Span<const Vec3f> velocity,

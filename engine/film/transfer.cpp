@@ -30,14 +30,10 @@ void transferWeightSums(core::Device d, core::Span<const Vec3f> lPositions,
 
 namespace {
 
-// Accumulate and round per element type (nvcc refuses if-constexpr on
+// Scale and round per element type (nvcc refuses if-constexpr on
 // captured variables inside extended lambdas).
-RIME_XPU_INLINE void accumulate(double& acc, double f, float a) { acc += f * a; }
-RIME_XPU_INLINE void accumulate(Vec3d& acc, double f, const Vec3f& a) {
-    acc.x += f * a.x;
-    acc.y += f * a.y;
-    acc.z += f * a.z;
-}
+RIME_XPU_INLINE double scaled(double f, float a) { return f * a; }
+RIME_XPU_INLINE Vec3d scaled(double f, const Vec3f& a) { return {f * a.x, f * a.y, f * a.z}; }
 RIME_XPU_INLINE float rounded(double a) { return static_cast<float>(a); }
 RIME_XPU_INLINE Vec3f rounded(const Vec3d& a) {
     return {static_cast<float>(a.x), static_cast<float>(a.y), static_cast<float>(a.z)};
@@ -57,19 +53,23 @@ void splat(core::Device d, core::Span<const Vec3f> ePositions, core::Span<const 
     const float* S = weightSums.data();
     const T* a = amount.data();
     T* o = out.data();
-    core::ParallelFor(d, ePositions.size(), RIME_XPU_LAMBDA(int64_t e) {
-        Acc acc{};
-        for (uint64_t k = nb.begin(e); k < nb.end(e); ++k) {
+    core::RowFold(
+        d, ePositions.size(), nb.offsets, Acc{},
+        RIME_XPU_LAMBDA(int64_t e, uint64_t k) {
             const uint32_t p = nb.indices[k];
             // The same float expression as in transferWeightSums, so the
             // weights of one L particle sum to exactly S_p's terms.
             const float w = QuinticKernel::w3(length(xl[p] - xe[e]), h);
-            if (w == 0.0f) continue;
-            accumulate(acc, static_cast<double>(w) / S[p], a[p]);
-        }
-        o[e] = rounded(acc);
-    });
+            return w == 0.0f ? Acc{} : scaled(static_cast<double>(w) / S[p], a[p]);
+        },
+        RIME_XPU_LAMBDA(const Acc& x, const Acc& y) { return x + y; },
+        RIME_XPU_LAMBDA(int64_t e, const Acc& total) { o[e] = rounded(total); });
 }
+
+// Shepard's sums: sum of w, sum of w q.
+struct WeightedSum {
+    double weight = 0.0, sum = 0.0;
+};
 
 }  // namespace
 
@@ -99,16 +99,19 @@ void interpolateShepard(core::Device d, core::Span<const Vec3f> ePositions,
     const Vec3f* xe = ePositions.data();
     const float* qs = q.data();
     float* o = out.data();
-    core::ParallelFor(d, ePositions.size(), RIME_XPU_LAMBDA(int64_t e) {
-        double sw = 0.0, sq = 0.0;
-        for (uint64_t k = nb.begin(e); k < nb.end(e); ++k) {
+    core::RowFold(
+        d, ePositions.size(), nb.offsets, WeightedSum{},
+        RIME_XPU_LAMBDA(int64_t e, uint64_t k) {
             const uint32_t p = nb.indices[k];
             const double w = QuinticKernel::w3(length(xl[p] - xe[e]), h);
-            sw += w;
-            sq += w * qs[p];
-        }
-        o[e] = sw > 0.0 ? static_cast<float>(sq / sw) : fallback;
-    });
+            return WeightedSum{w, w * qs[p]};
+        },
+        RIME_XPU_LAMBDA(const WeightedSum& x, const WeightedSum& y) {
+            return WeightedSum{x.weight + y.weight, x.sum + y.sum};
+        },
+        RIME_XPU_LAMBDA(int64_t e, const WeightedSum& t) {
+            o[e] = t.weight > 0.0 ? static_cast<float>(t.sum / t.weight) : fallback;
+        });
 }
 
 void gatherApic(core::Device d, const ParticleSet& e, ParticleSet& l, const Neighborhood& lToE) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/parallel.h"
+#include "core/rng.h"
 #include "core/symmetric_eigen3.h"
 #include "film/film_solver.h"
 #include "film_test_util.h"
@@ -453,6 +454,23 @@ TEST_P(FilmSolverTest, GuardRescuesAnUnstableStep) {
     EXPECT_TRUE(std::isfinite(d.maxSpeed));
     EXPECT_LE(d.maxSpeed, s.params.maxSpeed);
     EXPECT_EQ(f.time(), s.timeStep);
+    // The cut is undone after 10 accepted substeps (the single-substep advances below: their
+    // landing step stays at the cut size); 20x the limit being unstable, the guard cuts the
+    // undone step again once a longer advance tries it.
+    const double cutScale = f.guardStepScale();
+    const int cuts = f.guardReductions();
+    ASSERT_LT(cutScale, 1.0);
+    bool undone = false;
+    for (int k = 0; k < 12; ++k) {
+        f.advanceTo(f.time() + f.lastSubstep());
+        undone = undone || f.guardStepScale() > cutScale;
+    }
+    f.advanceTo(f.time() + 8.0 * s.timeStep);  // long enough for the undone step to be tried
+    std::printf("  cut to %.4g of the step; undone within 12 substeps: %s; cuts %d -> %d\n", cutScale,
+                undone ? "yes" : "no", cuts, f.guardReductions());
+    EXPECT_TRUE(undone);
+    EXPECT_GT(f.guardReductions(), cuts);
+    EXPECT_LE(f.diagnostics().maxSpeed, s.params.maxSpeed);
 }
 
 // A state no step size can fix (one L particle 1 mm thick) stops with an Error that names the
@@ -659,8 +677,27 @@ FilmSetup sceneSetup(Scene k) {
     return s;
 }
 
-Snapshot run(Device d, int steps, Scene scene = Scene::Sphere) {
+// One float ulp, up or down by a hash of the index: the size of a rounding difference.
+float ulpNudge(float x, uint64_t i) {
+    const bool up = (rime::core::hashKeys(7, i, 0, 0) & 1u) != 0;
+    return std::nextafter(x, up ? INFINITY : -INFINITY);
+}
+
+// `perturbed`: every L position component and thickness first moved by one ulp, the reference
+// for how far rounding-level differences grow over the run.
+Snapshot run(Device d, int steps, Scene scene = Scene::Sphere, bool perturbed = false) {
     FilmSolver f(d, sceneSetup(scene));
+    if (perturbed) {
+        ParticleSet& l = f.lagrangianMutable();
+        std::vector<Vec3f> P = l.buffer<Attr::Position>().toHost();
+        std::vector<float> eta = l.buffer<Attr::Thickness>().toHost();
+        for (size_t i = 0; i < P.size(); ++i) {
+            P[i] = {ulpNudge(P[i].x, 4 * i), ulpNudge(P[i].y, 4 * i + 1), ulpNudge(P[i].z, 4 * i + 2)};
+            eta[i] = ulpNudge(eta[i], 4 * i + 3);
+        }
+        l.buffer<Attr::Position>().copyFromHost(P);
+        l.buffer<Attr::Thickness>().copyFromHost(eta);
+    }
     for (int k = 0; k < steps; ++k) f.substep(f.limits().limit());
     return {f.eulerian().buffer<Attr::Position>().toHost(), f.eulerian().buffer<Attr::Velocity>().toHost(),
             f.lagrangian().buffer<Attr::Position>().toHost(), f.lagrangian().buffer<Attr::Velocity>().toHost(),
@@ -709,11 +746,13 @@ double relDiff(const std::vector<float>& a, const std::vector<float>& b) {
 
 class FilmSolverDeviceAgreementTest : public ::testing::TestWithParam<Device> {};
 
-// Each device against the CPU after 30 substeps of every scene: per particle, positions and
-// thickness to 1e-4 and velocities to 1e-2 relative (L2 over the set; FMA contraction and the
-// Krylov iterates' rounding, grown over the substeps; velocities are differences of
-// near-balanced forces), and the scene statistics (mean L thickness, RMS L speed, the gas
-// pressure) to 1e-3.
+// Each device against the CPU after 30 substeps of every scene. The scene statistics (mean L
+// thickness, RMS L speed, the gas pressure) agree to 1e-3. Per particle (L2 over the set), the
+// devices round differently (FMA contraction, reduction orders, the Krylov iterates), and the
+// film amplifies that as it amplifies any rounding difference: the bound is 10x the CPU's own
+// divergence from a run whose L positions and thicknesses start one ulp away, but at least
+// 1e-4 for positions and thickness and 1e-2 for velocities (differences of near-balanced
+// forces).
 TEST_P(FilmSolverDeviceAgreementTest, MatchesCpuOverManySubstepsOnEveryScene) {
     RIME_REQUIRE_DEVICE(GetParam());
     if (GetParam() == Device::Cpu) GTEST_SKIP() << "the CPU is the reference";
@@ -731,17 +770,22 @@ TEST_P(FilmSolverDeviceAgreementTest, MatchesCpuOverManySubstepsOnEveryScene) {
         SCOPED_TRACE(sceneName(scene));
         const Snapshot cpu = run(Device::Cpu, 30, scene);
         const Snapshot dev = run(GetParam(), 30, scene);
+        const Snapshot ulp = run(Device::Cpu, 30, scene, true);
         const double eta = meanOf(dev.lEta) / meanOf(cpu.lEta) - 1.0, speed = rmsOf(dev.lV) / rmsOf(cpu.lV) - 1.0;
         const double pressure = cpu.pressure != 0.0 ? dev.pressure / cpu.pressure - 1.0 : 0.0;
         std::printf("  %s: E P %.2e, E v %.2e, L P %.2e, L v %.2e, L eta %.2e; mean eta %+.1e, RMS speed %+.1e, "
                     "pressure %+.1e\n",
                     sceneName(scene), relDiff(dev.eP, cpu.eP), relDiff(dev.eV, cpu.eV), relDiff(dev.lP, cpu.lP),
                     relDiff(dev.lV, cpu.lV), relDiff(dev.lEta, cpu.lEta), eta, speed, pressure);
-        EXPECT_LE(relDiff(dev.eP, cpu.eP), 1e-4);
-        EXPECT_LE(relDiff(dev.lP, cpu.lP), 1e-4);
-        EXPECT_LE(relDiff(dev.lEta, cpu.lEta), 1e-4);
-        EXPECT_LE(relDiff(dev.eV, cpu.eV), 1e-2);
-        EXPECT_LE(relDiff(dev.lV, cpu.lV), 1e-2);
+        std::printf("    CPU one ulp away: E P %.2e, E v %.2e, L P %.2e, L v %.2e, L eta %.2e\n",
+                    relDiff(ulp.eP, cpu.eP), relDiff(ulp.eV, cpu.eV), relDiff(ulp.lP, cpu.lP),
+                    relDiff(ulp.lV, cpu.lV), relDiff(ulp.lEta, cpu.lEta));
+        auto bound = [](double floor, double rounding) { return std::max(floor, 10.0 * rounding); };
+        EXPECT_LE(relDiff(dev.eP, cpu.eP), bound(1e-4, relDiff(ulp.eP, cpu.eP)));
+        EXPECT_LE(relDiff(dev.lP, cpu.lP), bound(1e-4, relDiff(ulp.lP, cpu.lP)));
+        EXPECT_LE(relDiff(dev.lEta, cpu.lEta), bound(1e-4, relDiff(ulp.lEta, cpu.lEta)));
+        EXPECT_LE(relDiff(dev.eV, cpu.eV), bound(1e-2, relDiff(ulp.eV, cpu.eV)));
+        EXPECT_LE(relDiff(dev.lV, cpu.lV), bound(1e-2, relDiff(ulp.lV, cpu.lV)));
         EXPECT_LE(std::abs(eta), 1e-3);
         EXPECT_LE(std::abs(speed), 1e-3);
         EXPECT_LE(std::abs(pressure), 1e-3);

@@ -103,6 +103,38 @@ T reduce(int64_t n, T identity, F f, Op op) {
     return total;
 }
 
+// RowFold: one warp per row. Lane l folds the row's terms l, l + 32, ...; lane 0 then folds
+// the 32 lane totals in lane order, so the result depends only on the row's length.
+inline constexpr int kRowLanes = 32;
+
+template <typename T, typename Term, typename Op, typename Finish>
+__global__ void rowFoldKernel(int64_t n, const uint64_t* offsets, T identity, Term term, Op op, Finish finish) {
+    __shared__ alignas(T) unsigned char storage[sizeof(T) * kThreads];
+    T* shared = reinterpret_cast<T*>(storage);
+    const int lane = static_cast<int>(threadIdx.x) % kRowLanes;
+    const int64_t row = (static_cast<int64_t>(blockIdx.x) * blockDim.x + threadIdx.x) / kRowLanes;
+    T acc = identity;
+    if (row < n)
+        for (uint64_t k = offsets[row] + lane; k < offsets[row + 1]; k += kRowLanes) acc = op(acc, term(row, k));
+    new (&shared[threadIdx.x]) T(acc);
+    __syncwarp();
+    if (lane == 0 && row < n) {
+        T total = identity;
+        for (int l = 0; l < kRowLanes; ++l) total = op(total, shared[threadIdx.x + l]);
+        finish(row, total);
+    }
+}
+
+template <typename T, typename Term, typename Op, typename Finish>
+void rowFold(int64_t n, const uint64_t* offsets, T identity, Term term, Op op, Finish finish) {
+    static_assert(kThreads % kRowLanes == 0, "a block holds whole warps");
+    const int64_t threads = n * kRowLanes;
+    rowFoldKernel<<<gridFor((threads + kThreads - 1) / kThreads), kThreads>>>(n, offsets, identity, term, op,
+                                                                             finish);
+    RIME_CUDA_CHECK(cudaGetLastError());
+    RIME_CUDA_DEBUG_SYNC();
+}
+
 // The partials in block order by one thread: the host fold of reduce(), on the device.
 template <typename T, typename Op>
 __global__ void combinePartialsKernel(const T* partial, int64_t blocks, T identity, Op op, T* out) {
