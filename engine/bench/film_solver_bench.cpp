@@ -75,6 +75,6 @@ BENCHMARK_CAPTURE(BM_FilmSolverFrame, cuda, Device::Cuda)
 BENCHMARK_CAPTURE(BM_FilmSolverPhases, cpu, Device::Cpu)
     ->ArgName("L")->Arg(20000)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_FilmSolverPhases, cuda, Device::Cuda)
-    ->ArgName("L")->Arg(20000)->Arg(2000000)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+    ->ArgName("L")->Arg(20000)->Arg(200000)->Arg(2000000)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 
 }  // namespace

@@ -7,6 +7,10 @@ namespace rime::film {
 
 using core::Vec3f;
 
+namespace {
+constexpr int64_t kWarp = 32;
+}  // namespace
+
 Neighborhood findNeighbors(const spatial::HashGrid& sourceGrid, core::Span<const Vec3f> targets,
                            float radius) {
     if (!(radius > 0.0f)) throw InputError("film neighbourhood: radius must be positive");
@@ -18,19 +22,49 @@ Neighborhood findNeighbors(const spatial::HashGrid& sourceGrid, core::Span<const
     nb.radius = radius;
     nb.offsets = core::Buffer<uint64_t>(dev, n + 1);
     uint64_t* offsets = nb.offsets.data();
-    core::ParallelFor(dev, n + 1, RIME_XPU_LAMBDA(int64_t i) {
-        uint64_t c = 0;
-        if (i < n) grid.forEachNeighbor(x[i], radius, [&](uint32_t, const Vec3f&, float) { ++c; });
-        offsets[i] = c;
-    });
+    // On CUDA a warp per target where the sources are dense (E points among L: hundreds of
+    // neighbours each); the lists are the same either way.
+    const bool warpPerTarget = dev == core::Device::Cuda && grid.pointCount > 4 * n;
+    if (warpPerTarget) {
+        core::ParallelFor(dev, (n + 1) * kWarp, RIME_XPU_LAMBDA(int64_t t) {
+#if defined(__CUDA_ARCH__)
+            const int64_t i = t / kWarp;
+            const int lane = static_cast<int>(t % kWarp);
+            uint32_t c = 0;
+            if (i < n) c = spatial::forEachNeighborInWarp(grid, x[i], radius, lane, [](uint32_t, uint32_t) {});
+            if (lane == 0) offsets[i] = c;
+#else
+            (void)t;
+#endif
+        });
+    } else {
+        core::ParallelFor(dev, n + 1, RIME_XPU_LAMBDA(int64_t i) {
+            uint64_t c = 0;
+            if (i < n) grid.forEachNeighbor(x[i], radius, [&](uint32_t, const Vec3f&, float) { ++c; });
+            offsets[i] = c;
+        });
+    }
     const uint64_t total = core::ExclusiveScan(dev, offsets, offsets, n + 1);
     if (total > 0xFFFFFFFFull) throw InputError("film neighbourhood: more than 2^32 pairs");
     nb.indices = core::Buffer<uint32_t>(dev, static_cast<int64_t>(total));
     uint32_t* indices = nb.indices.data();
-    core::ParallelFor(dev, n, RIME_XPU_LAMBDA(int64_t i) {
-        uint64_t w = offsets[i];
-        grid.forEachNeighbor(x[i], radius, [&](uint32_t j, const Vec3f&, float) { indices[w++] = j; });
-    });
+    if (warpPerTarget) {
+        core::ParallelFor(dev, n * kWarp, RIME_XPU_LAMBDA(int64_t t) {
+#if defined(__CUDA_ARCH__)
+            const int64_t i = t / kWarp;
+            const uint64_t w = offsets[i];
+            spatial::forEachNeighborInWarp(grid, x[i], radius, static_cast<int>(t % kWarp),
+                                           [&](uint32_t j, uint32_t rank) { indices[w + rank] = j; });
+#else
+            (void)t;
+#endif
+        });
+    } else {
+        core::ParallelFor(dev, n, RIME_XPU_LAMBDA(int64_t i) {
+            uint64_t w = offsets[i];
+            grid.forEachNeighbor(x[i], radius, [&](uint32_t j, const Vec3f&, float) { indices[w++] = j; });
+        });
+    }
     return nb;
 }
 

@@ -87,6 +87,43 @@ struct HashGridView {
     }
 };
 
+#if defined(__CUDA_ARCH__)
+// forEachNeighbor by a whole warp for one point p (CUDA only; all 32 lanes call it with the
+// same p): the lanes test 32 consecutive slots of a bucket at once. f(j, rank) runs in the lane
+// that found j, with rank = j's place among the hits in forEachNeighbor's order; every lane
+// returns the number of hits. Why: a point with hundreds of neighbours (an E point among L)
+// walks them serially in one thread otherwise.
+template <typename F>
+__device__ uint32_t forEachNeighborInWarp(const HashGridView& g, const Vec3f& p, float radius, int lane, F&& f) {
+    const float r2 = radius * radius;
+    const int reach = static_cast<int>(ceilf(radius * g.invCellSize));
+    const Vec3i c = g.cellOf(p);
+    const unsigned below = (1u << lane) - 1u;
+    uint32_t hits = 0;
+    for (int dz = -reach; dz <= reach; ++dz)
+        for (int dy = -reach; dy <= reach; ++dy)
+            for (int dx = -reach; dx <= reach; ++dx) {
+                const Vec3i cell{c.x + dx, c.y + dy, c.z + dz};
+                const uint32_t b = g.bucketOf(cell);
+                const uint32_t end = g.bucketEnd[b];
+                for (uint32_t base = g.bucketStart[b]; base < end; base += 32) {
+                    const uint32_t s = base + static_cast<uint32_t>(lane);
+                    bool hit = false;
+                    if (s < end) {
+                        const Vec3f q = g.sortedPositions[s];
+                        const Vec3f d = q - p;
+                        const float d2 = d.x * d.x + d.y * d.y + d.z * d.z;
+                        hit = d2 <= r2 && g.cellOf(q) == cell;
+                    }
+                    const unsigned mask = __ballot_sync(0xFFFFFFFFu, hit);
+                    if (hit) f(g.sortedIndex[s], hits + static_cast<uint32_t>(__popc(mask & below)));
+                    hits += static_cast<uint32_t>(__popc(mask));
+                }
+            }
+    return hits;
+}
+#endif
+
 // Neighbour lists in compressed-row form: the neighbours of point i are
 // indices[offsets[i] .. offsets[i+1]), in gather order.
 struct NeighborLists {

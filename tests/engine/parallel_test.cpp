@@ -91,6 +91,20 @@ double sumDouble(Device d, const double* x, int64_t n) {
         RIME_XPU_LAMBDA(double a, double b) { return a + b; });
 }
 
+void sumDoubleInto(Device d, const double* x, int64_t n, double* out) {
+    ReduceInto(
+        d, n, 0.0, RIME_XPU_LAMBDA(int64_t i) { return x[i]; },
+        RIME_XPU_LAMBDA(double a, double b) { return a + b; }, out);
+}
+
+// Row sums of x over CSR rows, plus the row's own index (the finish step sees the row).
+void rowSums(Device d, int64_t rows, const uint64_t* offsets, const double* x, double* out) {
+    rime::core::RowFold(
+        d, rows, offsets, 0.0, RIME_XPU_LAMBDA(int64_t, uint64_t k) { return x[k]; },
+        RIME_XPU_LAMBDA(double a, double b) { return a + b; },
+        RIME_XPU_LAMBDA(int64_t i, double total) { out[i] = total + static_cast<double>(i); });
+}
+
 // Unsigned wrap-around makes the exact answer independent of the order.
 uint32_t sumWrapping(Device d, const uint32_t* x, int64_t n) {
     return Reduce(
@@ -325,6 +339,54 @@ TEST_P(ParallelTest, ReduceDoubleSum) {
         for (double v : x) exact += v;
         expectRelNear(sumDouble(d, b.data(), n), static_cast<double>(exact), 1e-12,
                       "n=" + std::to_string(n));
+    }
+}
+
+TEST_P(ParallelTest, ReduceIntoLeavesReducesBitsInDeviceMemory) {
+    const Device d = GetParam();
+    RIME_REQUIRE_DEVICE(d);
+    for (const int64_t n : sizesFor(d)) {
+        const std::vector<double> x = scanInput<double>(n, 6);
+        const Buffer<double> b = Buffer<double>::fromHost(d, x);
+        Buffer<double> out(d, 1);
+        out.copyFromHost(std::vector<double>{-1.0});
+        sumDoubleInto(d, b.data(), n, out.data());
+        const double into = out.toHost()[0];
+        const double direct = sumDouble(d, b.data(), n);
+        EXPECT_EQ(std::memcmp(&into, &direct, sizeof into), 0) << "n=" << n << ": " << into << " vs " << direct;
+    }
+}
+
+// Rows of lengths 0 to 700 (E points gather hundreds of L neighbours): every row's sum, exact
+// for sixteenths in any order, and the CPU's bits for general values within rounding.
+TEST_P(ParallelTest, RowFoldSumsEveryRow) {
+    const Device d = GetParam();
+    RIME_REQUIRE_DEVICE(d);
+    const int64_t rows = 3000;
+    std::vector<uint64_t> offsets(rows + 1, 0);
+    for (int64_t i = 0; i < rows; ++i) offsets[i + 1] = offsets[i] + hashOf(i, 9) % 701;
+    const int64_t terms = static_cast<int64_t>(offsets[rows]);
+    const std::vector<float> sixteenth = sixteenths(terms, 10);
+    std::vector<double> x(sixteenth.begin(), sixteenth.end());
+    const Buffer<uint64_t> off = Buffer<uint64_t>::fromHost(d, offsets);
+    const Buffer<double> xb = Buffer<double>::fromHost(d, x);
+    Buffer<double> out(d, rows);
+    rowSums(d, rows, off.data(), xb.data(), out.data());
+    const std::vector<double> got = out.toHost();
+    const std::vector<double> general = scanInput<double>(terms, 11);
+    const Buffer<double> gb = Buffer<double>::fromHost(d, general);
+    rowSums(d, rows, off.data(), gb.data(), out.data());
+    const std::vector<double> gotGeneral = out.toHost();
+    for (int64_t i = 0; i < rows; ++i) {
+        double exact = static_cast<double>(i), serial = 0.0;
+        for (uint64_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+            exact += x[k];
+            serial += general[k];
+        }
+        ASSERT_EQ(got[i], exact) << "row " << i;
+        EXPECT_NEAR(gotGeneral[i], serial + static_cast<double>(i), 1e-12 * (std::fabs(serial) + i + 1))
+            << "row " << i;
+        if (d == Device::Cpu) EXPECT_EQ(gotGeneral[i], serial + static_cast<double>(i)) << "row " << i;
     }
 }
 

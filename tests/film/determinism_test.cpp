@@ -25,7 +25,8 @@ using rime::film::testing::SurfaceFixture;
 struct Outputs {
     std::vector<Vec3f> normalL, normalE, grad, velL;
     std::vector<float> curvatureE, areaL, lap, div, splat;
-    std::vector<uint32_t> neighbours;
+    std::vector<uint32_t> neighbours, eToL;  // L's self lists; E's L neighbours (dense)
+    std::vector<uint64_t> eToLOffsets;
 };
 
 // An ellipsoid L set (20k) and E set (1250) with a non-trivial field.
@@ -71,7 +72,9 @@ Outputs pipeline(Device d) {
             lap.toHost(),
             div.toHost(),
             splat.toHost(),
-            l.self.indices.toHost()};
+            l.self.indices.toHost(),
+            eToL.indices.toHost(),
+            eToL.offsets.toHost()};
 }
 
 using rime::film::testing::sameBits;
@@ -115,12 +118,15 @@ double relDiff(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
 class FilmDeviceAgreementTest : public ::testing::TestWithParam<Device> {};
 
 // Each device against the CPU: neighbour lists exactly (the gather order is
-// the same algorithm), fields to rounding (nvcc contracts into FMAs).
+// the same on every path), fields to rounding (nvcc contracts into FMAs).
 TEST_P(FilmDeviceAgreementTest, MatchesCpu) {
     RIME_REQUIRE_DEVICE(GetParam());
     const Outputs cpu = pipeline(Device::Cpu);
     const Outputs dev = pipeline(GetParam());
     EXPECT_EQ(dev.neighbours, cpu.neighbours);
+    // E among L: a warp per E point on CUDA (findNeighbors), the same lists in the same order.
+    EXPECT_EQ(dev.eToLOffsets, cpu.eToLOffsets);
+    EXPECT_EQ(dev.eToL, cpu.eToL);
     EXPECT_LE(relDiff(dev.normalL, cpu.normalL), 1e-5);
     EXPECT_LE(relDiff(dev.normalE, cpu.normalE), 1e-5);
     EXPECT_LE(relDiff(dev.curvatureE, cpu.curvatureE), 1e-4);
