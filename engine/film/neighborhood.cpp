@@ -26,16 +26,13 @@ Neighborhood findNeighbors(const spatial::HashGrid& sourceGrid, core::Span<const
     // neighbours each); the lists are the same either way.
     const bool warpPerTarget = dev == core::Device::Cuda && grid.pointCount > 4 * n;
     if (warpPerTarget) {
+        // (Only CUDA runs these kernels: forEachNeighborInWarp is a warp-wide call.)
         core::ParallelFor(dev, (n + 1) * kWarp, RIME_XPU_LAMBDA(int64_t t) {
-#if defined(__CUDA_ARCH__)
             const int64_t i = t / kWarp;
             const int lane = static_cast<int>(t % kWarp);
             uint32_t c = 0;
             if (i < n) c = spatial::forEachNeighborInWarp(grid, x[i], radius, lane, [](uint32_t, uint32_t) {});
             if (lane == 0) offsets[i] = c;
-#else
-            (void)t;
-#endif
         });
     } else {
         core::ParallelFor(dev, n + 1, RIME_XPU_LAMBDA(int64_t i) {
@@ -50,14 +47,10 @@ Neighborhood findNeighbors(const spatial::HashGrid& sourceGrid, core::Span<const
     uint32_t* indices = nb.indices.data();
     if (warpPerTarget) {
         core::ParallelFor(dev, n * kWarp, RIME_XPU_LAMBDA(int64_t t) {
-#if defined(__CUDA_ARCH__)
             const int64_t i = t / kWarp;
             const uint64_t w = offsets[i];
             spatial::forEachNeighborInWarp(grid, x[i], radius, static_cast<int>(t % kWarp),
                                            [&](uint32_t j, uint32_t rank) { indices[w + rank] = j; });
-#else
-            (void)t;
-#endif
         });
     } else {
         core::ParallelFor(dev, n, RIME_XPU_LAMBDA(int64_t i) {

@@ -87,14 +87,20 @@ struct HashGridView {
     }
 };
 
-#if defined(__CUDA_ARCH__)
 // forEachNeighbor by a whole warp for one point p (CUDA only; all 32 lanes call it with the
 // same p): the lanes test 32 consecutive slots of a bucket at once. f(j, rank) runs in the lane
 // that found j, with rank = j's place among the hits in forEachNeighbor's order; every lane
 // returns the number of hits. Why: a point with hundreds of neighbours (an E point among L)
 // walks them serially in one thread otherwise.
+// Callable from RIME_XPU code so that an extended lambda's body (and with it its captures) is
+// the same in nvcc's host and device passes; on the host it does nothing and returns 0.
 template <typename F>
-__device__ uint32_t forEachNeighborInWarp(const HashGridView& g, const Vec3f& p, float radius, int lane, F&& f) {
+RIME_XPU_INLINE uint32_t forEachNeighborInWarp(const HashGridView& g, const Vec3f& p, float radius, int lane,
+                                               F&& f) {
+#if !defined(__CUDA_ARCH__)
+    (void)g, (void)p, (void)radius, (void)lane, (void)f;
+    return 0;
+#else
     const float r2 = radius * radius;
     const int reach = static_cast<int>(ceilf(radius * g.invCellSize));
     const Vec3i c = g.cellOf(p);
@@ -121,8 +127,8 @@ __device__ uint32_t forEachNeighborInWarp(const HashGridView& g, const Vec3f& p,
                 }
             }
     return hits;
-}
 #endif
+}
 
 // Neighbour lists in compressed-row form: the neighbours of point i are
 // indices[offsets[i] .. offsets[i+1]), in gather order.
