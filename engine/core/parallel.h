@@ -4,6 +4,7 @@
 //   Reduce(device, n, identity, f, op)     op-fold of f(i), fixed block order
 //                                          (op associative and commutative:
 //                                          CUDA folds interleaved subsequences)
+//   ReduceThen(device, n, id, f, op, then) the same, handed to then() on the device
 //   ReduceInto(device, n, id, f, op, out)  the same, left in device memory
 //   RowFold(device, n, offsets, id, term, op, finish)  per-row folds of a CSR list
 //   ExclusiveScan(device, in, out, n)      prefix sums, returns the total
@@ -98,20 +99,35 @@ T Reduce(Device device, int64_t n, T identity, F f, Op op) {
     return total;
 }
 
-// Reduce with the result stored to *out (resident on `device`) instead of returned: on CUDA
-// nothing waits for it, so kernels queued next may read it without a round trip to the host.
-// The same bits as Reduce.
-template <typename T, typename F, typename Op>
-void ReduceInto(Device device, int64_t n, T identity, F f, Op op, T* out) {
+// Reduce with the result handed to then(total), a RIME_XPU callable that runs once on the
+// device (one CUDA thread; inline on the CPU) and may store it or derive scalars from it: on
+// CUDA nothing waits, so kernels queued next read what it stored without a round trip to the
+// host. The total has Reduce's bits.
+template <typename T, typename F, typename Op, typename Then>
+void ReduceThen(Device device, int64_t n, T identity, F f, Op op, Then then) {
     if (device == Device::Cuda) {
 #if defined(RIME_XPU_LAUNCH)
-        cuda::reduceInto(n, identity, f, op, out);
+        cuda::reduceThen(n, identity, f, op, then);
         return;
 #else
-        detail::cudaLaunchUnavailable("ReduceInto");
+        detail::cudaLaunchUnavailable("ReduceThen");
 #endif
     }
-    *out = Reduce(device, n, identity, f, op);
+    then(Reduce(device, n, identity, f, op));
+}
+
+namespace detail {
+template <typename T>
+struct StoreTo {
+    T* out;
+    RIME_XPU_INLINE void operator()(const T& total) const { *out = total; }
+};
+}  // namespace detail
+
+// ReduceThen storing the total to *out (resident on `device`).
+template <typename T, typename F, typename Op>
+void ReduceInto(Device device, int64_t n, T identity, F f, Op op, T* out) {
+    ReduceThen(device, n, identity, f, op, detail::StoreTo<T>{out});
 }
 
 // Per-row folds over a CSR list (a neighbourhood): for each row i in [0, n), the op-fold of

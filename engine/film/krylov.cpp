@@ -50,8 +50,6 @@ namespace {
 // iteration would have returned.
 struct BiCgStabScalars {
     double rho = 0, alpha = 0, omega = 0, beta = 0, bnorm = 0, tolerance = 0, residual = 0;
-    double r0v = 0;
-    DotPair tts, rrr0;  // (t.t, t.s) and (r.r, r.r0)
     int32_t iterations = 0;
     int32_t stop = 0;  // 1: residual reached (or not finite), 2: breakdown (r0.v = 0 or omega = 0)
 };
@@ -96,52 +94,52 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
     const int checkEvery = d == core::Device::Cpu ? 1 : kStopCheckInterval;
     for (int it = 0; it < opt.maxIterations; ++it) {
         A.apply(pBuf, vBuf);
-        core::ReduceInto(d, n, 0.0, RIME_XPU_LAMBDA(int64_t i) { return r0[i] * v[i]; },
-                         RIME_XPU_LAMBDA(double a, double b) { return a + b; }, &sc->r0v);
-        core::ParallelFor(d, 1, RIME_XPU_LAMBDA(int64_t) {
-            if (sc->stop) return;
-            const double r0v = sc->r0v;
-            if (r0v == 0.0 || !(fabs(r0v) <= DBL_MAX)) sc->stop = 2;  // breakdown (or not finite)
-            else sc->alpha = sc->rho / r0v;
-        });
+        core::ReduceThen(
+            d, n, 0.0, RIME_XPU_LAMBDA(int64_t i) { return r0[i] * v[i]; },
+            RIME_XPU_LAMBDA(double a, double b) { return a + b; },
+            RIME_XPU_LAMBDA(double r0v) {
+                if (sc->stop) return;
+                if (r0v == 0.0 || !(fabs(r0v) <= DBL_MAX)) sc->stop = 2;  // breakdown (or not finite)
+                else sc->alpha = sc->rho / r0v;
+            });
         core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
             if (!sc->stop) s[i] = r[i] - sc->alpha * v[i];
         });
         A.apply(sBuf, tBuf);
-        core::ReduceInto(
+        core::ReduceThen(
             d, n, DotPair{}, RIME_XPU_LAMBDA(int64_t i) { return DotPair{t[i] * t[i], t[i] * s[i]}; },
             RIME_XPU_LAMBDA(DotPair a, DotPair b) { return DotPair{a.first + b.first, a.second + b.second}; },
-            &sc->tts);
-        core::ParallelFor(d, 1, RIME_XPU_LAMBDA(int64_t) {
-            if (sc->stop) return;
-            const double tt = sc->tts.first;
-            sc->omega = tt > 0.0 ? sc->tts.second / tt : 0.0;
-        });
-        core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
-            if (sc->stop) return;
-            x[i] += sc->alpha * p[i] + sc->omega * s[i];
-            r[i] = s[i] - sc->omega * t[i];
-        });
-        core::ReduceInto(
-            d, n, DotPair{}, RIME_XPU_LAMBDA(int64_t i) { return DotPair{r[i] * r[i], r[i] * r0[i]}; },
+            RIME_XPU_LAMBDA(DotPair tts) {
+                if (sc->stop) return;
+                sc->omega = tts.first > 0.0 ? tts.second / tts.first : 0.0;
+            });
+        // The x, r update inside the reduction that reads the new r: one pass, one launch.
+        core::ReduceThen(
+            d, n, DotPair{},
+            RIME_XPU_LAMBDA(int64_t i) {
+                if (!sc->stop) {
+                    x[i] += sc->alpha * p[i] + sc->omega * s[i];
+                    r[i] = s[i] - sc->omega * t[i];
+                }
+                return DotPair{r[i] * r[i], r[i] * r0[i]};
+            },
             RIME_XPU_LAMBDA(DotPair a, DotPair b) { return DotPair{a.first + b.first, a.second + b.second}; },
-            &sc->rrr0);
-        core::ParallelFor(d, 1, RIME_XPU_LAMBDA(int64_t) {
-            if (sc->stop) return;
-            ++sc->iterations;
-            sc->residual = sqrt(sc->rrr0.first) / sc->bnorm;
-            if (!(sc->residual > sc->tolerance)) {
-                sc->stop = 1;
-                return;
-            }
-            if (sc->omega == 0.0) {
-                sc->stop = 2;
-                return;
-            }
-            const double rhoNew = sc->rrr0.second;
-            sc->beta = (rhoNew / sc->rho) * (sc->alpha / sc->omega);
-            sc->rho = rhoNew;
-        });
+            RIME_XPU_LAMBDA(DotPair rrr0) {
+                if (sc->stop) return;
+                ++sc->iterations;
+                sc->residual = sqrt(rrr0.first) / sc->bnorm;
+                if (!(sc->residual > sc->tolerance)) {
+                    sc->stop = 1;
+                    return;
+                }
+                if (sc->omega == 0.0) {
+                    sc->stop = 2;
+                    return;
+                }
+                const double rhoNew = rrr0.second;
+                sc->beta = (rhoNew / sc->rho) * (sc->alpha / sc->omega);
+                sc->rho = rhoNew;
+            });
         core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
             if (!sc->stop) p[i] = r[i] + sc->beta * (p[i] - sc->omega * v[i]);
         });

@@ -135,20 +135,22 @@ void rowFold(int64_t n, const uint64_t* offsets, T identity, Term term, Op op, F
     RIME_CUDA_DEBUG_SYNC();
 }
 
-// The partials in block order by one thread: the host fold of reduce(), on the device.
-template <typename T, typename Op>
-__global__ void combinePartialsKernel(const T* partial, int64_t blocks, T identity, Op op, T* out) {
+// The partials in block order by one thread (the host fold of reduce(), on the device), then
+// then(total) in that thread.
+template <typename T, typename Op, typename Then>
+__global__ void combinePartialsKernel(const T* partial, int64_t blocks, T identity, Op op, Then then) {
     T total = identity;
     for (int64_t b = 0; b < blocks; ++b) total = op(total, partial[b]);
-    *out = total;
+    then(total);
 }
 
-// reduce() with the total left in device memory and no wait: the host goes on queueing work
-// that reads *out (a Krylov solve's scalars). The scratch partials stay valid because every
-// later lease's kernels run after combinePartialsKernel on the one (legacy default) stream.
-template <typename T, typename F, typename Op>
-void reduceInto(int64_t n, T identity, F f, Op op, T* out) {
-    static_assert(std::is_trivially_copyable_v<T>, "reduceInto writes T with a plain store");
+// reduce() with the total handed to then() on the device and no wait: the host goes on
+// queueing work that reads what then() stored (a Krylov solve's scalars). The scratch
+// partials stay valid because every later lease's kernels run after combinePartialsKernel on
+// the one (legacy default) stream.
+template <typename T, typename F, typename Op, typename Then>
+void reduceThen(int64_t n, T identity, F f, Op op, Then then) {
+    static_assert(std::is_trivially_copyable_v<T>, "reduceThen passes T by value");
     constexpr int64_t kElems = 4096;  // == core::kBlock
     const int64_t blocks = (n + kElems - 1) / kElems;
     if (blocks > INT_MAX) throw CudaError("ReduceInto: input too large for one grid");
@@ -158,7 +160,7 @@ void reduceInto(int64_t n, T identity, F f, Op op, T* out) {
         reduceKernel<kElems><<<static_cast<unsigned>(blocks), kThreads>>>(n, identity, f, op, partial);
         RIME_CUDA_CHECK(cudaGetLastError());
     }
-    combinePartialsKernel<<<1, 1>>>(partial, blocks, identity, op, out);
+    combinePartialsKernel<<<1, 1>>>(partial, blocks, identity, op, then);
     RIME_CUDA_CHECK(cudaGetLastError());
     RIME_CUDA_DEBUG_SYNC();
 }
