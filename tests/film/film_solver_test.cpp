@@ -794,4 +794,56 @@ TEST_P(FilmSolverDeviceAgreementTest, MatchesCpuOverManySubstepsOnEveryScene) {
 
 RIME_INSTANTIATE_DEVICES(FilmSolverDeviceAgreementTest);
 
+// Study, disabled: what the eq. (9) tolerance buys. The bench's bubble (200 K/m, warm base)
+// and the dome in wind, 30 substeps at each tolerance against a 1e-12 run, next to the
+// divergence of a run started one ulp away (the rounding floor no tolerance can go below), and
+// the eq. (9) iterations.
+TEST(FilmSolverStudy, DISABLED_SurfactantToleranceAgainstRounding) {
+  for (const bool dome : {false, true}) {
+    std::printf(" %s\n", dome ? "dome in wind" : "bubble, 200 K/m");
+    auto setup = [dome](double tolerance) {
+        FilmSetup s = dome ? sceneSetup(Scene::Dome) : bubble();
+        if (!dome) s.params.temperatureGradient = {0, 0, -200};
+        s.params.solverTolerance = tolerance;
+        return s;
+    };
+    struct Result {
+        Snapshot snap;
+        long iterations = 0;
+    };
+    auto runAt = [&](double tolerance, bool perturbed) {
+        FilmSolver f(Device::Cpu, setup(tolerance));
+        if (perturbed) {
+            ParticleSet& l = f.lagrangianMutable();
+            std::vector<Vec3f> P = l.buffer<Attr::Position>().toHost();
+            for (size_t i = 0; i < P.size(); ++i)
+                P[i] = {ulpNudge(P[i].x, 4 * i), ulpNudge(P[i].y, 4 * i + 1), ulpNudge(P[i].z, 4 * i + 2)};
+            l.buffer<Attr::Position>().copyFromHost(P);
+        }
+        Result r;
+        for (int k = 0; k < 30; ++k) {
+            f.substep(f.limits().limit());
+            r.iterations += f.lastSolve().iterations;
+        }
+        r.snap = {f.eulerian().buffer<Attr::Position>().toHost(), f.eulerian().buffer<Attr::Velocity>().toHost(),
+                  f.lagrangian().buffer<Attr::Position>().toHost(), f.lagrangian().buffer<Attr::Velocity>().toHost(),
+                  f.lagrangian().buffer<Attr::Normal>().toHost(), f.lagrangian().buffer<Attr::Thickness>().toHost(),
+                  f.eulerian().buffer<Attr::Thickness>().toHost(), f.diagnostics().gasExcessPressure};
+        return r;
+    };
+    const Result ref = runAt(1e-12, false);
+    auto row = [&](const char* what, const Result& r) {
+        std::printf("  %-22s eq9 iterations %5ld: L P %.2e, L v %.2e, L eta %.2e, E v %.2e\n", what, r.iterations,
+                    relDiff(r.snap.lP, ref.snap.lP), relDiff(r.snap.lV, ref.snap.lV),
+                    relDiff(r.snap.lEta, ref.snap.lEta), relDiff(r.snap.eV, ref.snap.eV));
+    };
+    row("1e-12 one ulp away", runAt(1e-12, true));
+    for (const double tol : {1e-10, 1e-9, 1e-8, 1e-7, 1e-6}) {
+        char label[32];
+        std::snprintf(label, sizeof label, "tolerance %.0e", tol);
+        row(label, runAt(tol, false));
+    }
+  }
+}
+
 }  // namespace
