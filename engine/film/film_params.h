@@ -83,11 +83,12 @@ struct FilmParams {
     // 1.13 after 95 substeps of the draining one (1.08 without redistribution by 35 substeps).
     double redistributionStrength = 0.25;
     double redistributionCap = 0.2;        // max E shift per step, in dx_E (MELP)
-    // eq. (9), relative residual. 1e-8: on the bubble (200 K/m) and the dome in wind, every
-    // tolerance up to 1e-7 leaves the state after 30 substeps as close to a 1e-12 solve as a
-    // start one ulp away does (1e-6 begins to show on the bubble), and 1e-8 takes 26-32 %
-    // fewer iterations than 1e-10 (FilmSolverStudy.DISABLED_SurfactantToleranceAgainstRounding).
-    double solverTolerance = 1e-8;
+    // eq. (9), relative residual. On the bubble (200 K/m) and the dome in wind, every tolerance
+    // up to 1e-7 leaves the state after 30 substeps as close to a 1e-12 solve as a start one
+    // ulp away does, and 1e-8 takes 26-32 % fewer iterations than 1e-10
+    // (FilmSolverStudy.DISABLED_SurfactantToleranceAgainstRounding). 1e-10 stays the default
+    // until the CUDA agreement has been run at 1e-8 (docs/film-dynamics.md).
+    double solverTolerance = 1e-10;
     int solverMaxIterations = 2000;
 
     // --- stability guard ---
