@@ -183,6 +183,44 @@ TEST_P(FilmSurfactantTest, RightHandSide) {
     EXPECT_LE(std::sqrt(num / den), 0.05);
 }
 
+// The product on the cached pair table (apply: RowFold over PairTable) against the operators it
+// is made of, uncached, evaluated here on the CPU: the CPU's bits exactly (the claim of
+// pair_table.h), the device's to rounding.
+TEST_P(FilmSurfactantTest, CachedProductMatchesTheUncachedOperators) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    Problem cpu(Device::Cpu, kPhysical);
+    Buffer<float> gs, et, tt;
+    const SurfactantSystem ref = cpu.system(Device::Cpu, gs, et, tt);
+    const OperatorContext c = selfContext(cpu.e.set, cpu.e.self);
+    const std::vector<double>& x = cpu.exact;
+    const auto c0 = ref.c0().toHost();
+    const auto b = ref.b().toHost();
+    const auto k = ref.k().toHost();
+    const int64_t n = ref.size();
+    std::vector<Vec3d> g(n);
+    for (int64_t i = 0; i < n; ++i) g[i] = gradientAt<double>(c, i, x[i], x.data());
+    std::vector<double> expected(n);
+    for (int64_t i = 0; i < n; ++i)
+        expected[i] = c0[i] * x[i] + dot(b[i], g[i]) + k[i] * adjointDivergenceAt<double>(c, i, g[i], g.data());
+
+    Problem dev(GetParam(), kPhysical);
+    Buffer<float> gs2, et2, tt2;
+    const SurfactantSystem sys = dev.system(GetParam(), gs2, et2, tt2);
+    Buffer<double> xb = Buffer<double>::fromHost(GetParam(), x), y(GetParam(), n);
+    sys.apply(xb, y);
+    const std::vector<double> got = y.toHost();
+    double num = 0, den = 0;
+    for (int64_t i = 0; i < n; ++i) {
+        num += (got[i] - expected[i]) * (got[i] - expected[i]);
+        den += expected[i] * expected[i];
+    }
+    std::printf("  cached product against the uncached operators: relative L2 %.2e\n", std::sqrt(num / den));
+    if (GetParam() == Device::Cpu)
+        EXPECT_EQ(std::memcmp(got.data(), expected.data(), sizeof(double) * n), 0);
+    else
+        EXPECT_LE(std::sqrt(num / den), 1e-5);
+}
+
 RIME_INSTANTIATE_DEVICES(FilmSurfactantTest);
 
 // The table of docs/film.md: BiCGSTAB on the continuous manufactured problem
