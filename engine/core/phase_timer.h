@@ -21,7 +21,6 @@ public:
         mEnabled = on;
         restart();
     }
-    bool enabled() const { return mEnabled; }
     // Starts the clock for the next phase without charging the time since the last mark.
     void restart();
     // Charges the time since the last mark (or restart) to `phase` and restarts the clock.

@@ -241,9 +241,10 @@ void pinVec(core::Device d, int64_t n, const uint8_t* pinned, Vec3f* v) {
 }
 
 // Puts the free L particles that crossed a star's wire frame back onto it: the nearest point of
-// the outline in the frame's plane (z kept: at the wire the film is at z = center.z to within the projection's residual). A particle beside
-// the frame averages its velocity from the inside only and keeps an outward part, so without
-// this L leaks across the wire (up to one L spacing in 36 frames; docs/film-star.md).
+// the outline in the frame's plane (z kept: at the wire the film is at z = center.z to within
+// the projection's residual). A particle beside the frame averages its velocity from the
+// inside only and keeps an outward part, so without this L leaks across the wire (up to one
+// L spacing in 36 frames; docs/film-star.md).
 void keepInsideFrame(core::Device d, ParticleSet& l, const uint8_t* pinned, FilmFrame frame) {
     Vec3f* x = l.data<Attr::Position>();
     core::ParallelFor(d, l.size(), RIME_XPU_LAMBDA(int64_t i) {

@@ -173,9 +173,9 @@ private:
     // Fixed boundaries (Tube, Dome, Star): pinned E and L (on the rings, the foot, the frame),
     // and E kept out of the redistribution (pinned, or within h of the boundary).
     core::Buffer<uint8_t> mEPinned, mLPinned, mEFrozen;
-    bool mVolumeAboutCenter = false;
-    FilmFrame mFrame;  // Star: L is kept inside it
-    bool mHasFrame = false;  // Dome: the gas volume about a point on the ground
+    bool mVolumeAboutCenter = false;  // Dome: the gas volume about a point on the ground
+    FilmFrame mFrame;                 // Star: L is kept inside it
+    bool mHasFrame = false;
     double mGasConstant = 0;  // p V of the enclosed gas, J
     double mGasVolume = 0;    // m^3
     double mMaxDilation = 0;  // max |div_s v| on L, last substep

@@ -88,16 +88,7 @@ RIME_XPU_INLINE T divergenceAt(const OperatorContext& c, int64_t i, const core::
     return div;
 }
 
-// The negative adjoint of gradientAt in the area-weighted inner product
-// <p, q> = sum_A a_A p_A q_A (a self context only: B's list holds A):
-//   div*_s w (A) = sum_B a_B [ w_A . gradW(A,B) - w_B . gradW(B,A) ],
-// with gradW(B,A) taken in B's tangent plane. Not eq. (12)'s divergence: it is
-// the partner of eq. (12)'s gradient for which div* grad = -G^T M G / a is
-// negative semidefinite, so the Laplacian div*_s(grad_s q) of the implicit
-// surfactant solve has no spurious growing modes (see surfactant_solve.h).
-// To first order gradW(B,A) = -gradW(A,B) and this is the SPH sum form
-// sum_B a_B (w_A + w_B) . gradW(A,B).
-// gradW(B,A) in B's tangent plane, for the adjoint below (zero where B's projection of
+// gradW(B,A) in B's tangent plane, for adjointDivergenceAt (zero where B's projection of
 // x_B - x_A vanishes).
 RIME_XPU_INLINE core::Vec3f gradWInSourcePlane(const OperatorContext& c, const core::Vec3f& xa, uint32_t b) {
     const core::Vec3f nb = c.source.N[b];
@@ -109,6 +100,15 @@ RIME_XPU_INLINE core::Vec3f gradWInSourcePlane(const OperatorContext& c, const c
     return gwb;
 }
 
+// The negative adjoint of gradientAt in the area-weighted inner product
+// <p, q> = sum_A a_A p_A q_A (a self context only: B's list holds A):
+//   div*_s w (A) = sum_B a_B [ w_A . gradW(A,B) - w_B . gradW(B,A) ],
+// with gradW(B,A) taken in B's tangent plane. Not eq. (12)'s divergence: it is
+// the partner of eq. (12)'s gradient for which div* grad = -G^T M G / a is
+// negative semidefinite, so the Laplacian div*_s(grad_s q) of the implicit
+// surfactant solve has no spurious growing modes (see surfactant_solve.h).
+// To first order gradW(B,A) = -gradW(A,B) and this is the SPH sum form
+// sum_B a_B (w_A + w_B) . gradW(A,B).
 template <typename T>
 RIME_XPU_INLINE T adjointDivergenceAt(const OperatorContext& c, int64_t i, const core::Vec3<T>& wa,
                                       const core::Vec3<T>* w) {

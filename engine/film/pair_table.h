@@ -1,10 +1,11 @@
 // The eq. (12) pair geometry of an OperatorContext, evaluated once and cached: for every
 // target A, the contributing sources B (normal filter passed, r > 0, inside the support) with
 // ∇W̄(A,B), ∇W̄(B,A) in B's plane and the Laplacian weight a_B 2|∇W̄(A,B)| / |x_A − x_B|,
-// in the neighbourhood's order. Why: OperatorContext::forEachPair re-derives the projection, the kernel derivative
-// and two square roots on every call, and a solver that applies several operators per
-// substep on geometry that changes far less often (the dendrite solver: never, on a flat
-// patch; the film: once per geometry update) pays that cost four or five times per pair.
+// in the neighbourhood's order. Why: OperatorContext::forEachPair re-derives the projection,
+// the kernel derivative and two square roots on every call, and a solver that applies several
+// operators per substep on geometry that changes far less often (the dendrite solver: never,
+// on a flat patch; the film: once per geometry update) pays that cost four or five times per
+// pair.
 // The cached values are the same float expressions forEachPair computes, so results are
 // bit-identical to the uncached operators.
 #pragma once

@@ -342,7 +342,7 @@ TEST_P(ParallelTest, ReduceDoubleSum) {
     }
 }
 
-TEST_P(ParallelTest, ReduceIntoLeavesReducesBitsInDeviceMemory) {
+TEST_P(ParallelTest, ReduceIntoLeavesReduceBitsInDeviceMemory) {
     const Device d = GetParam();
     RIME_REQUIRE_DEVICE(d);
     for (const int64_t n : sizesFor(d)) {
@@ -386,7 +386,9 @@ TEST_P(ParallelTest, RowFoldSumsEveryRow) {
         ASSERT_EQ(got[i], exact) << "row " << i;
         EXPECT_NEAR(gotGeneral[i], serial + static_cast<double>(i), 1e-12 * (std::fabs(serial) + i + 1))
             << "row " << i;
-        if (d == Device::Cpu) EXPECT_EQ(gotGeneral[i], serial + static_cast<double>(i)) << "row " << i;
+        if (d == Device::Cpu) {
+            EXPECT_EQ(gotGeneral[i], serial + static_cast<double>(i)) << "row " << i;
+        }
     }
 }
 

@@ -683,26 +683,33 @@ float ulpNudge(float x, uint64_t i) {
     return std::nextafter(x, up ? INFINITY : -INFINITY);
 }
 
-// `perturbed`: every L position component and thickness first moved by one ulp, the reference
-// for how far rounding-level differences grow over the run.
-Snapshot run(Device d, int steps, Scene scene = Scene::Sphere, bool perturbed = false) {
-    FilmSolver f(d, sceneSetup(scene));
-    if (perturbed) {
-        ParticleSet& l = f.lagrangianMutable();
-        std::vector<Vec3f> P = l.buffer<Attr::Position>().toHost();
-        std::vector<float> eta = l.buffer<Attr::Thickness>().toHost();
-        for (size_t i = 0; i < P.size(); ++i) {
-            P[i] = {ulpNudge(P[i].x, 4 * i), ulpNudge(P[i].y, 4 * i + 1), ulpNudge(P[i].z, 4 * i + 2)};
-            eta[i] = ulpNudge(eta[i], 4 * i + 3);
-        }
-        l.buffer<Attr::Position>().copyFromHost(P);
-        l.buffer<Attr::Thickness>().copyFromHost(eta);
+// Moves every L position component (and, with `thickness`, every L thickness) by one ulp.
+void nudgeL(FilmSolver& f, bool thickness) {
+    ParticleSet& l = f.lagrangianMutable();
+    std::vector<Vec3f> P = l.buffer<Attr::Position>().toHost();
+    std::vector<float> eta = l.buffer<Attr::Thickness>().toHost();
+    for (size_t i = 0; i < P.size(); ++i) {
+        P[i] = {ulpNudge(P[i].x, 4 * i), ulpNudge(P[i].y, 4 * i + 1), ulpNudge(P[i].z, 4 * i + 2)};
+        if (thickness) eta[i] = ulpNudge(eta[i], 4 * i + 3);
     }
-    for (int k = 0; k < steps; ++k) f.substep(f.limits().limit());
+    l.buffer<Attr::Position>().copyFromHost(P);
+    l.buffer<Attr::Thickness>().copyFromHost(eta);
+}
+
+Snapshot snapshotOf(const FilmSolver& f) {
     return {f.eulerian().buffer<Attr::Position>().toHost(), f.eulerian().buffer<Attr::Velocity>().toHost(),
             f.lagrangian().buffer<Attr::Position>().toHost(), f.lagrangian().buffer<Attr::Velocity>().toHost(),
             f.lagrangian().buffer<Attr::Normal>().toHost(),   f.lagrangian().buffer<Attr::Thickness>().toHost(),
             f.eulerian().buffer<Attr::Thickness>().toHost(), f.diagnostics().gasExcessPressure};
+}
+
+// `perturbed`: every L position component and thickness first moved by one ulp, the reference
+// for how far rounding-level differences grow over the run.
+Snapshot run(Device d, int steps, Scene scene = Scene::Sphere, bool perturbed = false) {
+    FilmSolver f(d, sceneSetup(scene));
+    if (perturbed) nudgeL(f, true);
+    for (int k = 0; k < steps; ++k) f.substep(f.limits().limit());
+    return snapshotOf(f);
 }
 
 using rime::film::testing::sameBits;
@@ -813,22 +820,13 @@ TEST(FilmSolverStudy, DISABLED_SurfactantToleranceAgainstRounding) {
     };
     auto runAt = [&](double tolerance, bool perturbed) {
         FilmSolver f(Device::Cpu, setup(tolerance));
-        if (perturbed) {
-            ParticleSet& l = f.lagrangianMutable();
-            std::vector<Vec3f> P = l.buffer<Attr::Position>().toHost();
-            for (size_t i = 0; i < P.size(); ++i)
-                P[i] = {ulpNudge(P[i].x, 4 * i), ulpNudge(P[i].y, 4 * i + 1), ulpNudge(P[i].z, 4 * i + 2)};
-            l.buffer<Attr::Position>().copyFromHost(P);
-        }
+        if (perturbed) nudgeL(f, false);  // positions only, as in docs/film-dynamics.md
         Result r;
         for (int k = 0; k < 30; ++k) {
             f.substep(f.limits().limit());
             r.iterations += f.lastSolve().iterations;
         }
-        r.snap = {f.eulerian().buffer<Attr::Position>().toHost(), f.eulerian().buffer<Attr::Velocity>().toHost(),
-                  f.lagrangian().buffer<Attr::Position>().toHost(), f.lagrangian().buffer<Attr::Velocity>().toHost(),
-                  f.lagrangian().buffer<Attr::Normal>().toHost(), f.lagrangian().buffer<Attr::Thickness>().toHost(),
-                  f.eulerian().buffer<Attr::Thickness>().toHost(), f.diagnostics().gasExcessPressure};
+        r.snap = snapshotOf(f);
         return r;
     };
     const Result ref = runAt(1e-12, false);

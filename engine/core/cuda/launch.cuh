@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <new>
 #include <sstream>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -81,19 +82,31 @@ __global__ void reduceKernel(int64_t n, T identity, F f, Op op, T* partial) {
     if (threadIdx.x == 0) partial[blockIdx.x] = shared[0];
 }
 
+inline constexpr int64_t kReduceElems = 4096;  // == core::kBlock, the CPU backend's slices
+
+inline int64_t reduceBlocks(int64_t n, const char* primitive) {
+    const int64_t blocks = (n + kReduceElems - 1) / kReduceElems;
+    if (blocks > INT_MAX) throw CudaError(std::string(primitive) + ": input too large for one grid");
+    return blocks;
+}
+
+// One partial per kReduceElems slice into partial[0, blocks).
+template <typename T, typename F, typename Op>
+void launchPartials(int64_t n, int64_t blocks, T identity, F f, Op op, T* partial) {
+    if (blocks == 0) return;
+    reduceKernel<kReduceElems><<<static_cast<unsigned>(blocks), kThreads>>>(n, identity, f, op, partial);
+    RIME_CUDA_CHECK(cudaGetLastError());
+}
+
 template <typename T, typename F, typename Op>
 T reduce(int64_t n, T identity, F f, Op op) {
     static_assert(std::is_trivially_copyable_v<T>, "Reduce copies partials with cudaMemcpy");
-    constexpr int64_t kElems = 4096;  // == core::kBlock, the CPU backend's slices
-    const int64_t blocks = (n + kElems - 1) / kElems;
-    if (blocks > INT_MAX) throw CudaError("Reduce: input too large for one grid");
+    const int64_t blocks = reduceBlocks(n, "Reduce");
     std::vector<T> host(static_cast<size_t>(blocks), identity);
     {
         ScratchLease scratch(sizeof(T) * static_cast<size_t>(blocks));
         T* partial = static_cast<T*>(scratch.data());
-        reduceKernel<kElems><<<static_cast<unsigned>(blocks), kThreads>>>(n, identity, f, op,
-                                                                         partial);
-        RIME_CUDA_CHECK(cudaGetLastError());
+        launchPartials(n, blocks, identity, f, op, partial);
         // Synchronous: also reports a fault inside the kernel.
         RIME_CUDA_CHECK(cudaMemcpy(host.data(), partial, sizeof(T) * host.size(),
                                    cudaMemcpyDeviceToHost));
@@ -151,15 +164,10 @@ __global__ void combinePartialsKernel(const T* partial, int64_t blocks, T identi
 template <typename T, typename F, typename Op, typename Then>
 void reduceThen(int64_t n, T identity, F f, Op op, Then then) {
     static_assert(std::is_trivially_copyable_v<T>, "reduceThen passes T by value");
-    constexpr int64_t kElems = 4096;  // == core::kBlock
-    const int64_t blocks = (n + kElems - 1) / kElems;
-    if (blocks > INT_MAX) throw CudaError("ReduceInto: input too large for one grid");
+    const int64_t blocks = reduceBlocks(n, "ReduceThen");
     ScratchLease scratch(sizeof(T) * static_cast<size_t>(blocks > 0 ? blocks : 1));
     T* partial = static_cast<T*>(scratch.data());
-    if (blocks > 0) {
-        reduceKernel<kElems><<<static_cast<unsigned>(blocks), kThreads>>>(n, identity, f, op, partial);
-        RIME_CUDA_CHECK(cudaGetLastError());
-    }
+    launchPartials(n, blocks, identity, f, op, partial);
     combinePartialsKernel<<<1, 1>>>(partial, blocks, identity, op, then);
     RIME_CUDA_CHECK(cudaGetLastError());
     RIME_CUDA_DEBUG_SYNC();
