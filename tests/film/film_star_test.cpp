@@ -270,6 +270,41 @@ TEST_P(FilmStarTest, UniformLoadBulgesTheInterior) {
 }
 
 
+// Study, disabled: where the star's thickness change comes from (docs/film-star.md, *Open*).
+// At rest and under the UniformLoad test's wind, with and without the relaxation toward the
+// splat: mean L thickness, sum of L's V/eta and sum of E's areas against their starting values.
+TEST(FilmStarStudy, DISABLED_ThicknessBudget) {
+    for (int variant = 0; variant < 4; ++variant) {
+        FilmSetup s = star();
+        const bool load = variant % 2 == 1;
+        if (load) {
+            s.params.wind = {0.0f, 0.0f, 1.0f};
+            s.params.airDrag = 0.7;
+        }
+        if (variant >= 2) s.params.thicknessRelaxationRate = 0.0;
+        FilmSolver f(Device::Cpu, s);
+        auto budget = [&](double& eta, double& lArea, double& eArea) {
+            const auto h = f.lagrangian().buffer<Attr::Thickness>().toHost();
+            const auto V = f.lagrangian().buffer<Attr::Volume>().toHost();
+            eta = lArea = eArea = 0.0;
+            for (size_t i = 0; i < h.size(); ++i) eta += h[i], lArea += V[i] / h[i];
+            eta /= static_cast<double>(h.size());
+            for (const float a : f.eulerian().buffer<Attr::Area>().toHost()) eArea += a;
+        };
+        double eta0, lArea0, eArea0;
+        budget(eta0, lArea0, eArea0);
+        std::printf("  %s, relaxation %.1f /s: sum L V/eta %.4e m^2, sum E A %.4e m^2\n", load ? "wind" : "rest",
+                    s.params.thicknessRelaxationRate, lArea0, eArea0);
+        for (int k = 6; k <= 24; k += 6) {
+            f.advanceTo(k / 30.0);
+            double eta, lArea, eArea;
+            budget(eta, lArea, eArea);
+            std::printf("    t = %.1f s: mean L eta %.4f, sum L V/eta %.4f, sum E A %.4f (of the start)\n", f.time(),
+                        eta / eta0, lArea / lArea0, eArea / eArea0);
+        }
+    }
+}
+
 // How far L drifts across the frame over the scene's 36 frames (docs/film-star.md).
 TEST(FilmStarStudy, DISABLED_LeakOverTime) {
     const FilmSetup s = loaded(star());
