@@ -9,6 +9,12 @@
 
 namespace rime::film {
 
+// The discrete Laplacian of Gamma in eq. (9) (surfactant_solve.h).
+enum class SurfactantLaplacian {
+    AdjointOfGradient,  // div*_s(grad_s Gamma): the supplement's composition, two passes per product
+    Pair,               // eq. (12)'s pair Laplacian (as lap_s T): compact, one pass per product
+};
+
 struct FilmParams {
     // --- liquid and surfactant ---
     double density = 1000.0;           // rho, kg/m^3 (water)
@@ -83,13 +89,16 @@ struct FilmParams {
     // 1.13 after 95 substeps of the draining one (1.08 without redistribution by 35 substeps).
     double redistributionStrength = 0.25;
     double redistributionCap = 0.2;        // max E shift per step, in dx_E (MELP)
-    // eq. (9), relative residual. On the bubble (200 K/m) and the dome in wind, every tolerance
-    // up to 1e-7 leaves the state after 30 substeps as close to a 1e-12 solve as a start one
-    // ulp away does, and 1e-8 takes 26-32 % fewer iterations than 1e-10
-    // (FilmSolverStudy.DISABLED_SurfactantToleranceAgainstRounding). 1e-10 stays the default
-    // until the CUDA agreement has been run at 1e-8 (docs/film-dynamics.md).
-    double solverTolerance = 1e-10;
+    // eq. (9), relative residual. On the bubble (200 K/m) and the dome in wind, 1e-8 leaves the
+    // state after 30 substeps as close to a 1e-12 solve as a start one ulp away does (1e-7 does
+    // not on the dome: its L velocities differ 1.8x more), in 24-25 % fewer iterations than
+    // 1e-10 (FilmSolverStudy.DISABLED_SurfactantToleranceAgainstRounding, docs/film-dynamics.md).
+    double solverTolerance = 1e-8;
     int solverMaxIterations = 2000;
+    // The Laplacian of Gamma in eq. (9). The pair form: the manufactured problems at MELP's
+    // amplification converge where the supplement's composition stalls, and the film's runs
+    // are 25-300x less sensitive to rounding (docs/film-dynamics.md, "The Laplacian of eq. (9)").
+    SurfactantLaplacian surfactantLaplacian = SurfactantLaplacian::Pair;
 
     // --- stability guard ---
     double maxSpeed = 20.0;  // m/s: twice the Culick speed of a 500 nm film

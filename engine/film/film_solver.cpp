@@ -22,6 +22,7 @@
 #include "film/sampling.h"
 #include "film/shapes.h"
 #include "film/small_linalg.h"
+#include "film/spatial_order.h"
 #include "film/tangential.h"
 #include "film/transfer.h"
 
@@ -479,6 +480,9 @@ FilmSolver::FilmSolver(core::Device device, FilmSetup setup)
     mSpacing = std::sqrt(4.0 * M_PI * meanRadius * meanRadius / static_cast<double>(mE.size()));
     mH = mP.supportFactor * mSpacing;
     const double lSpacing = std::sqrt(4.0 * M_PI * meanRadius * meanRadius / static_cast<double>(mL.size()));
+    // Storage along the Morton curve (spatial_order.h), before anything is derived per index.
+    sortAlongMortonCurve(mE, static_cast<float>(mSpacing));
+    sortAlongMortonCurve(mL, static_cast<float>(lSpacing));
     {
         // L areas once, from L's own density (radius 4 dx_L); afterwards area = volume / eta.
         spatial::HashGrid grid(device);

@@ -56,8 +56,39 @@ SurfactantSystem::SurfactantSystem(core::Device d, const OperatorContext& c,
                                    mB.data());
 }
 
+namespace {
+
+// One row's sums of the compact product: grad_s G and the pair Laplacian, folded together.
+struct GradientAndLaplacian {
+    Vec3d gradient;
+    double laplacian;
+};
+
+}  // namespace
+
 void SurfactantSystem::apply(const core::Buffer<double>& xBuf, core::Buffer<double>& yBuf) const {
     const PairView pv = mPairs.view();
+    if (mParams.laplacian == SurfactantLaplacian::Pair) {
+        const float* area = mC.source.area;
+        const double* x = xBuf.data();
+        double* y = yBuf.data();
+        const double* c0 = mC0.data();
+        const double* k = mK.data();
+        const Vec3d* b = mB.data();
+        core::RowFold(
+            mDevice, mC.targetCount, pv.offsets, GradientAndLaplacian{},
+            RIME_XPU_LAMBDA(int64_t i, uint64_t kk) {
+                return GradientAndLaplacian{gradientTerm<double>(pv, area, kk, x[i], x),
+                                            static_cast<double>(pv.lapWeight[kk]) * (x[pv.source[kk]] - x[i])};
+            },
+            RIME_XPU_LAMBDA(const GradientAndLaplacian& u, const GradientAndLaplacian& w) {
+                return GradientAndLaplacian{u.gradient + w.gradient, u.laplacian + w.laplacian};
+            },
+            RIME_XPU_LAMBDA(int64_t i, const GradientAndLaplacian& t) {
+                y[i] = c0[i] * x[i] + dot(b[i], t.gradient) + k[i] * t.laplacian;
+            });
+        return;
+    }
     const float* area = mC.source.area;
     const double* x = xBuf.data();
     double* y = yBuf.data();

@@ -21,6 +21,7 @@
 #include "core/device.h"
 #include "core/span.h"
 #include "core/vec.h"
+#include "film/film_params.h"
 #include "film/krylov.h"
 #include "film/operators.h"
 #include "film/pair_table.h"
@@ -32,6 +33,7 @@ struct SurfactantParams {
     double gasConstant = 8.314462618;  // J/(mol K), Rbar
     double marangoniScale = 1.0;       // s: amplification of Rbar in gamma = gamma0 - s Rbar T G
     double density = 1000.0;           // kg/m^3, rho
+    SurfactantLaplacian laplacian = SurfactantLaplacian::Pair;
     double kappa() const { return dt * 2.0 * gasConstant * marangoniScale / density; }
 };
 

@@ -85,6 +85,7 @@ KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const Tang
     sp.gasConstant = p.gasConstant;
     sp.marangoniScale = p.marangoniScale;
     sp.density = p.density;
+    sp.laplacian = p.surfactantLaplacian;
     const SurfactantSystem system(d, c, f.gammaStar, f.thickness, f.temperature, sp);
     const core::Buffer<double> rhs = system.rhs(uStar.span(), force.span());
     gamma.resize(n);

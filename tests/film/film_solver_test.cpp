@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -843,5 +844,55 @@ TEST(FilmSolverStudy, DISABLED_SurfactantToleranceAgainstRounding) {
     }
   }
 }
+
+// Study, disabled: what bounds the substep of the bench's bubble (engine/bench/
+// film_solver_bench.cpp: E:L = 3:50, 200 K/m, warm base) at RIME_STUDY_L particles (default
+// 2M; run it on the GPU), frame by frame: per substep the binding limit and each limit, the
+// eq. (9) iterations, the guard's cuts, and the fastest and thinnest L particle.
+class FilmSolverStepStudy : public ::testing::TestWithParam<Device> {};
+
+TEST_P(FilmSolverStepStudy, DISABLED_WhatBoundsTheSubstep) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    const char* env = std::getenv("RIME_STUDY_L");
+    const int64_t n = env ? std::atoll(env) : 2000000;
+    const char* framesEnv = std::getenv("RIME_STUDY_FRAMES");
+    const int frames = framesEnv ? std::atoi(framesEnv) : 4;
+    FilmSetup s;
+    s.lCount = n;
+    s.eCount = n * 3 / 50;
+    s.params.temperatureGradient = Vec3f{0.0f, 0.0f, -200.0f};
+    FilmSolver f(GetParam(), s);
+    for (int frame = 1; frame <= frames; ++frame) {
+        const double target = frame / 30.0;
+        while (f.time() < target) {
+            const StepLimits lim = f.limits();
+            const int cuts = f.guardReductions();
+            const double t0 = f.time();
+            // One substep of advanceTo: its own landing rule, toward at most one limit ahead.
+            f.advanceTo(std::min(target, t0 + lim.limit() * f.guardStepScale() * (1.0 + 1e-9)));
+            const auto V = f.lagrangian().buffer<Attr::Velocity>().toHost();
+            const auto N = f.lagrangian().buffer<Attr::Normal>().toHost();
+            const auto eta = f.lagrangian().buffer<Attr::Thickness>().toHost();
+            const auto id = f.lagrangian().buffer<Attr::Id>().toHost();
+            size_t fast = 0, thin = 0;
+            double top = -1, rms = 0;
+            for (size_t i = 0; i < V.size(); ++i) {
+                const double v = std::sqrt(double(dot(V[i], V[i])));
+                rms += v * v;
+                if (v > top) top = v, fast = i;
+                if (eta[i] < eta[thin]) thin = i;
+            }
+            std::printf("  frame %d t %.5f dt %.3e (%s; adv %.2e acc %.2e def %.2e dil %.2e) eq9 %d cuts %d | "
+                        "L fastest id %lld |v| %.3e v.N %+.2e eta %.3e, rms %.3e | thinnest id %lld eta %.3e\n",
+                        frame, t0, f.lastSubstep(), lim.binding(), lim.advective, lim.accuracy, lim.definite,
+                        lim.dilation, f.lastSolve().iterations, f.guardReductions() - cuts,
+                        static_cast<long long>(id[fast]), top, double(dot(V[fast], N[fast])), eta[fast],
+                        std::sqrt(rms / double(V.size())), static_cast<long long>(id[thin]), eta[thin]);
+            std::fflush(stdout);
+        }
+    }
+}
+
+RIME_INSTANTIATE_DEVICES(FilmSolverStepStudy);
 
 }  // namespace

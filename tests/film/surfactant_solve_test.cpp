@@ -185,40 +185,49 @@ TEST_P(FilmSurfactantTest, RightHandSide) {
 
 // The product on the cached pair table (apply: RowFold over PairTable) against the operators it
 // is made of, uncached, evaluated here on the CPU: the CPU's bits exactly (the claim of
-// pair_table.h), the device's to rounding.
+// pair_table.h), the device's to rounding. Both Laplacians of G.
 TEST_P(FilmSurfactantTest, CachedProductMatchesTheUncachedOperators) {
     RIME_REQUIRE_DEVICE(GetParam());
-    Problem cpu(Device::Cpu, kPhysical);
-    Buffer<float> gs, et, tt;
-    const SurfactantSystem ref = cpu.system(Device::Cpu, gs, et, tt);
-    const OperatorContext c = selfContext(cpu.e.set, cpu.e.self);
-    const std::vector<double>& x = cpu.exact;
-    const auto c0 = ref.c0().toHost();
-    const auto b = ref.b().toHost();
-    const auto k = ref.k().toHost();
-    const int64_t n = ref.size();
-    std::vector<Vec3d> g(n);
-    for (int64_t i = 0; i < n; ++i) g[i] = gradientAt<double>(c, i, x[i], x.data());
-    std::vector<double> expected(n);
-    for (int64_t i = 0; i < n; ++i)
-        expected[i] = c0[i] * x[i] + dot(b[i], g[i]) + k[i] * adjointDivergenceAt<double>(c, i, g[i], g.data());
+    for (const SurfactantLaplacian laplacian : {SurfactantLaplacian::AdjointOfGradient, SurfactantLaplacian::Pair}) {
+        const bool pair = laplacian == SurfactantLaplacian::Pair;
+        Problem cpu(Device::Cpu, kPhysical);
+        cpu.sp.laplacian = laplacian;
+        Buffer<float> gs, et, tt;
+        const SurfactantSystem ref = cpu.system(Device::Cpu, gs, et, tt);
+        const OperatorContext c = selfContext(cpu.e.set, cpu.e.self);
+        const std::vector<double>& x = cpu.exact;
+        const auto c0 = ref.c0().toHost();
+        const auto b = ref.b().toHost();
+        const auto k = ref.k().toHost();
+        const int64_t n = ref.size();
+        std::vector<Vec3d> g(n);
+        for (int64_t i = 0; i < n; ++i) g[i] = gradientAt<double>(c, i, x[i], x.data());
+        std::vector<double> expected(n);
+        for (int64_t i = 0; i < n; ++i) {
+            const double lap = pair ? laplacianAt<double>(c, i, x[i], x.data())
+                                    : adjointDivergenceAt<double>(c, i, g[i], g.data());
+            expected[i] = c0[i] * x[i] + dot(b[i], g[i]) + k[i] * lap;
+        }
 
-    Problem dev(GetParam(), kPhysical);
-    Buffer<float> gs2, et2, tt2;
-    const SurfactantSystem sys = dev.system(GetParam(), gs2, et2, tt2);
-    Buffer<double> xb = Buffer<double>::fromHost(GetParam(), x), y(GetParam(), n);
-    sys.apply(xb, y);
-    const std::vector<double> got = y.toHost();
-    double num = 0, den = 0;
-    for (int64_t i = 0; i < n; ++i) {
-        num += (got[i] - expected[i]) * (got[i] - expected[i]);
-        den += expected[i] * expected[i];
+        Problem dev(GetParam(), kPhysical);
+        dev.sp.laplacian = laplacian;
+        Buffer<float> gs2, et2, tt2;
+        const SurfactantSystem sys = dev.system(GetParam(), gs2, et2, tt2);
+        Buffer<double> xb = Buffer<double>::fromHost(GetParam(), x), y(GetParam(), n);
+        sys.apply(xb, y);
+        const std::vector<double> got = y.toHost();
+        double num = 0, den = 0;
+        for (int64_t i = 0; i < n; ++i) {
+            num += (got[i] - expected[i]) * (got[i] - expected[i]);
+            den += expected[i] * expected[i];
+        }
+        std::printf("  %s: cached product against the uncached operators: relative L2 %.2e\n",
+                    pair ? "pair Laplacian" : "adjoint of the gradient", std::sqrt(num / den));
+        if (GetParam() == Device::Cpu)
+            EXPECT_EQ(std::memcmp(got.data(), expected.data(), sizeof(double) * n), 0);
+        else
+            EXPECT_LE(std::sqrt(num / den), 1e-5);
     }
-    std::printf("  cached product against the uncached operators: relative L2 %.2e\n", std::sqrt(num / den));
-    if (GetParam() == Device::Cpu)
-        EXPECT_EQ(std::memcmp(got.data(), expected.data(), sizeof(double) * n), 0);
-    else
-        EXPECT_LE(std::sqrt(num / den), 1e-5);
 }
 
 RIME_INSTANTIATE_DEVICES(FilmSurfactantTest);
@@ -227,10 +236,12 @@ RIME_INSTANTIATE_DEVICES(FilmSurfactantTest);
 // against the Marangoni amplification, with and without the T gradient
 // (slow; run with --gtest_also_run_disabled_tests).
 TEST(FilmSurfactantStudy, DISABLED_AmplificationTable) {
+    for (SurfactantLaplacian laplacian : {SurfactantLaplacian::Pair, SurfactantLaplacian::AdjointOfGradient})
     for (KrylovMethod method : {KrylovMethod::BiCgStab, KrylovMethod::Gmres})
     for (const Vec3d& tau : {Vec3d{}, kTau})
         for (double scale : {1.0, 10.0, 100.0, 1000.0}) {
             Problem pb(Device::Cpu, Config{scale, tau});
+            pb.sp.laplacian = laplacian;
             Buffer<float> gs, et, tt;
             const SurfactantSystem sys = pb.system(Device::Cpu, gs, et, tt);
             Buffer<double> rhs = Buffer<double>::fromHost(Device::Cpu, pb.analyticRhs);
@@ -244,7 +255,8 @@ TEST(FilmSurfactantStudy, DISABLED_AmplificationTable) {
             const auto c0 = sys.c0().toHost();
             int positive = 0;
             for (double c : c0) positive += c > 0.0;
-            std::printf("  %s scale %6.0f  dT %4.1f K: %4d iterations, residual %.2e, error %.2e, c0 > 0 at %d of %zu\n",
+            std::printf("  %s %s scale %6.0f  dT %4.1f K: %4d iterations, residual %.2e, error %.2e, c0 > 0 at %d of %zu\n",
+                        laplacian == SurfactantLaplacian::Pair ? "pair   " : "div*grad",
                         method == KrylovMethod::Gmres ? "GMRES(50)" : "BiCGSTAB ", scale, 2.0 * kR * tau.z, r.iterations, r.residual, variationError(x.toHost(), pb.exact),
                         positive, c0.size());
         }
