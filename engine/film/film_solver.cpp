@@ -666,13 +666,12 @@ void FilmSolver::updateSurface() {
     // where the density areas and the normalised splat disagree; docs/film-dynamics.md).
     core::Buffer<float> conc(d, mL.size());
     film_solver_kernels::lConcentration(d, mL, conc.data());
-    interpolateShepard(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL, conc.span(),
-                       static_cast<float>(mSetup.concentration), mEConcentration.span());
-    interpolateShepard(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL,
-                       mL.span<Attr::Thickness>(), 0.0f, mE.span<Attr::Thickness>());
-    interpolateShepard(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL,
-                       mL.span<Attr::Temperature>(), static_cast<float>(mP.ambientTemperature),
-                       mE.span<Attr::Temperature>());
+    const ShepardField fields[] = {
+        {conc.span(), static_cast<float>(mSetup.concentration), mEConcentration.span()},
+        {mL.span<Attr::Thickness>(), 0.0f, mE.span<Attr::Thickness>()},
+        {mL.span<Attr::Temperature>(), static_cast<float>(mP.ambientTemperature), mE.span<Attr::Temperature>()},
+    };
+    interpolateShepard(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL, fields, 3);
     film_solver_kernels::lAreas(d, mL);
     mPhases.mark("L -> E splat");
 }

@@ -67,8 +67,8 @@ void splat(core::Device d, core::Span<const Vec3f> ePositions, core::Span<const 
 }
 
 // Shepard's sums: sum of w, sum of w q.
-struct WeightedSum {
-    double weight = 0.0, sum = 0.0;
+struct WeightedSums {
+    double weight = 0.0, sum[kMaxShepardFields] = {};
 };
 
 }  // namespace
@@ -87,31 +87,61 @@ void splatConservative(core::Device d, core::Span<const Vec3f> ePositions,
     splat<Vec3f, Vec3d>(d, ePositions, lPositions, eToL, weightSums, amount, out);
 }
 
-void interpolateShepard(core::Device d, core::Span<const Vec3f> ePositions,
-                        core::Span<const Vec3f> lPositions, const Neighborhood& eToL,
-                        core::Span<const float> q, float fallback, core::Span<float> out) {
-    if (eToL.targetCount() != ePositions.size() || out.size() != ePositions.size() ||
-        q.size() != lPositions.size())
-        throw Error("interpolateShepard: sizes do not match");
+void interpolateShepard(core::Device d, core::Span<const Vec3f> ePositions, core::Span<const Vec3f> lPositions,
+                        const Neighborhood& eToL, const ShepardField* fields, int count) {
+    if (count < 1 || count > kMaxShepardFields) throw Error("interpolateShepard: 1 to 3 fields");
+    if (eToL.targetCount() != ePositions.size()) throw Error("interpolateShepard: sizes do not match");
+    const float* q[kMaxShepardFields] = {};
+    float* o[kMaxShepardFields] = {};
+    float fallback[kMaxShepardFields] = {};
+    for (int f = 0; f < count; ++f) {
+        if (fields[f].q.size() != lPositions.size() || fields[f].out.size() != ePositions.size())
+            throw Error("interpolateShepard: sizes do not match");
+        q[f] = fields[f].q.data();
+        o[f] = fields[f].out.data();
+        fallback[f] = fields[f].fallback;
+    }
     const NeighborView nb = eToL.view();
     const float h = eToL.radius;
     const Vec3f* xl = lPositions.data();
     const Vec3f* xe = ePositions.data();
-    const float* qs = q.data();
-    float* o = out.data();
+    const float* q0 = q[0];
+    const float* q1 = q[1];
+    const float* q2 = q[2];
+    float* o0 = o[0];
+    float* o1 = o[1];
+    float* o2 = o[2];
+    const float f0 = fallback[0], f1 = fallback[1], f2 = fallback[2];
     core::RowFold(
-        d, ePositions.size(), nb.offsets, WeightedSum{},
+        d, ePositions.size(), nb.offsets, WeightedSums{},
         RIME_XPU_LAMBDA(int64_t e, uint64_t k) {
             const uint32_t p = nb.indices[k];
             const double w = QuinticKernel::w3(length(xl[p] - xe[e]), h);
-            return WeightedSum{w, w * qs[p]};
+            WeightedSums t;
+            t.weight = w;
+            t.sum[0] = w * q0[p];
+            if (q1) t.sum[1] = w * q1[p];
+            if (q2) t.sum[2] = w * q2[p];
+            return t;
         },
-        RIME_XPU_LAMBDA(const WeightedSum& x, const WeightedSum& y) {
-            return WeightedSum{x.weight + y.weight, x.sum + y.sum};
+        RIME_XPU_LAMBDA(const WeightedSums& x, const WeightedSums& y) {
+            WeightedSums t;
+            t.weight = x.weight + y.weight;
+            for (int f = 0; f < kMaxShepardFields; ++f) t.sum[f] = x.sum[f] + y.sum[f];
+            return t;
         },
-        RIME_XPU_LAMBDA(int64_t e, const WeightedSum& t) {
-            o[e] = t.weight > 0.0 ? static_cast<float>(t.sum / t.weight) : fallback;
+        RIME_XPU_LAMBDA(int64_t e, const WeightedSums& t) {
+            const bool any = t.weight > 0.0;
+            o0[e] = any ? static_cast<float>(t.sum[0] / t.weight) : f0;
+            if (o1) o1[e] = any ? static_cast<float>(t.sum[1] / t.weight) : f1;
+            if (o2) o2[e] = any ? static_cast<float>(t.sum[2] / t.weight) : f2;
         });
+}
+
+void interpolateShepard(core::Device d, core::Span<const Vec3f> ePositions, core::Span<const Vec3f> lPositions,
+                        const Neighborhood& eToL, core::Span<const float> q, float fallback, core::Span<float> out) {
+    const ShepardField field{q, fallback, out};
+    interpolateShepard(d, ePositions, lPositions, eToL, &field, 1);
 }
 
 void gatherApic(core::Device d, const ParticleSet& e, ParticleSet& l, const Neighborhood& lToE) {

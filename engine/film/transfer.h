@@ -48,6 +48,20 @@ void interpolateShepard(core::Device d, core::Span<const core::Vec3f> ePositions
                         core::Span<const core::Vec3f> lPositions, const Neighborhood& eToL,
                         core::Span<const float> q, float fallback, core::Span<float> out);
 
+// One field of a fused Shepard average: q on L, `fallback` where e has no L neighbour.
+struct ShepardField {
+    core::Span<const float> q;
+    float fallback = 0.0f;
+    core::Span<float> out;
+};
+inline constexpr int kMaxShepardFields = 3;
+
+// interpolateShepard of up to kMaxShepardFields fields in one pass over eToL (the weights
+// evaluated once per pair): each out has the bits the single-field call gives.
+void interpolateShepard(core::Device d, core::Span<const core::Vec3f> ePositions,
+                        core::Span<const core::Vec3f> lPositions, const Neighborhood& eToL,
+                        const ShepardField* fields, int count);
+
 // APIC gather of E velocities onto L: velocity, affine rows C_x, C_y, C_z.
 // Needs L normals (for the tangent plane of D). L particles without E
 // neighbours get zero velocity and C = 0.
