@@ -868,8 +868,9 @@ TEST_P(FilmSolverStepStudy, DISABLED_WhatBoundsTheSubstep) {
             const StepLimits lim = f.limits();
             const int cuts = f.guardReductions();
             const double t0 = f.time();
-            // One substep of advanceTo: its own landing rule, toward at most one limit ahead.
-            f.advanceTo(std::min(target, t0 + lim.limit() * f.guardStepScale() * (1.0 + 1e-9)));
+            // One substep, the one advanceTo(target) would take: its landing rule on the frame.
+            const double dt = landingSubstep(target - t0, lim.limit() * f.guardStepScale());
+            f.advanceTo(dt == target - t0 ? target : t0 + dt);
             const auto V = f.lagrangian().buffer<Attr::Velocity>().toHost();
             const auto N = f.lagrangian().buffer<Attr::Normal>().toHost();
             const auto eta = f.lagrangian().buffer<Attr::Thickness>().toHost();
@@ -882,11 +883,11 @@ TEST_P(FilmSolverStepStudy, DISABLED_WhatBoundsTheSubstep) {
                 if (v > top) top = v, fast = i;
                 if (eta[i] < eta[thin]) thin = i;
             }
-            std::printf("  frame %d t %.5f dt %.3e (%s; adv %.2e acc %.2e def %.2e dil %.2e) eq9 %d cuts %d | "
+            std::printf("  frame %d t %.5f dt %.3e (%s; adv %.2e acc %.2e def %.2e dil %.2e) eq9 %d cuts %d steps %llu | "
                         "L fastest id %lld |v| %.3e v.N %+.2e eta %.3e, rms %.3e | thinnest id %lld eta %.3e\n",
                         frame, t0, f.lastSubstep(), lim.binding(), lim.advective, lim.accuracy, lim.definite,
                         lim.dilation, f.lastSolve().iterations, f.guardReductions() - cuts,
-                        static_cast<long long>(id[fast]), top, double(dot(V[fast], N[fast])), eta[fast],
+                        static_cast<unsigned long long>(f.steps()), static_cast<long long>(id[fast]), top, double(dot(V[fast], N[fast])), eta[fast],
                         std::sqrt(rms / double(V.size())), static_cast<long long>(id[thin]), eta[thin]);
             std::fflush(stdout);
         }
