@@ -68,13 +68,13 @@ struct GradientAndLaplacian {
 
 void SurfactantSystem::apply(const core::Buffer<double>& xBuf, core::Buffer<double>& yBuf) const {
     const PairView pv = mPairs.view();
+    const float* area = mC.source.area;
+    const double* x = xBuf.data();
+    double* y = yBuf.data();
+    const double* c0 = mC0.data();
+    const double* k = mK.data();
+    const Vec3d* b = mB.data();
     if (mParams.laplacian == SurfactantLaplacian::Pair) {
-        const float* area = mC.source.area;
-        const double* x = xBuf.data();
-        double* y = yBuf.data();
-        const double* c0 = mC0.data();
-        const double* k = mK.data();
-        const Vec3d* b = mB.data();
         core::RowFold(
             mDevice, mC.targetCount, pv.offsets, GradientAndLaplacian{},
             RIME_XPU_LAMBDA(int64_t i, uint64_t kk) {
@@ -89,13 +89,7 @@ void SurfactantSystem::apply(const core::Buffer<double>& xBuf, core::Buffer<doub
             });
         return;
     }
-    const float* area = mC.source.area;
-    const double* x = xBuf.data();
-    double* y = yBuf.data();
     Vec3d* g = mGrad.data();
-    const double* c0 = mC0.data();
-    const double* k = mK.data();
-    const Vec3d* b = mB.data();
     core::RowFold(
         mDevice, mC.targetCount, pv.offsets, Vec3d{},
         RIME_XPU_LAMBDA(int64_t i, uint64_t kk) { return gradientTerm<double>(pv, area, kk, x[i], x); },
