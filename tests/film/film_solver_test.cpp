@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -848,7 +849,8 @@ TEST(FilmSolverStudy, DISABLED_SurfactantToleranceAgainstRounding) {
 // Study, disabled: what bounds the substep of the bench's bubble (engine/bench/
 // film_solver_bench.cpp: E:L = 3:50, 200 K/m, warm base) at RIME_STUDY_L particles (default
 // 2M; run it on the GPU), frame by frame: per substep the binding limit and each limit, the
-// eq. (9) iterations, the guard's cuts, and the fastest and thinnest L particle.
+// eq. (9) iterations, the guard's cuts, and the fastest and thinnest L particle. With
+// RIME_STUDY_QUIET set, whole frames (advanceTo, as the bench) and their wall time instead.
 class FilmSolverStepStudy : public ::testing::TestWithParam<Device> {};
 
 TEST_P(FilmSolverStepStudy, DISABLED_WhatBoundsTheSubstep) {
@@ -862,6 +864,23 @@ TEST_P(FilmSolverStepStudy, DISABLED_WhatBoundsTheSubstep) {
     s.eCount = n * 3 / 50;
     s.params.temperatureGradient = Vec3f{0.0f, 0.0f, -200.0f};
     FilmSolver f(GetParam(), s);
+    if (std::getenv("RIME_STUDY_QUIET")) {
+        for (int frame = 1; frame <= frames; ++frame) {
+            const uint64_t steps = f.steps();
+            const int cuts = f.guardReductions();
+            rime::core::deviceSynchronize(GetParam());
+            const auto t0 = std::chrono::steady_clock::now();
+            f.advanceTo(frame / 30.0);
+            rime::core::deviceSynchronize(GetParam());
+            const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            const StepLimits lim = f.limits();
+            std::printf("  frame %2d: %llu substeps, %d guard cuts, %.3f s wall; next: %s, dilation limit %.2e s\n",
+                        frame, static_cast<unsigned long long>(f.steps() - steps), f.guardReductions() - cuts,
+                        wall, lim.binding(), lim.dilation);
+            std::fflush(stdout);
+        }
+        return;
+    }
     for (int frame = 1; frame <= frames; ++frame) {
         const double target = frame / 30.0;
         while (f.time() < target) {
