@@ -133,7 +133,7 @@ void ReduceInto(Device device, int64_t n, T identity, F f, Op op, T* out) {
 // Per-row folds over a CSR list (a neighbourhood): for each row i in [0, n), the op-fold of
 // term(i, k) over k in [offsets[i], offsets[i+1]) from `identity`, handed to finish(i, total).
 // The CPU folds each row in k order (the plain loop's bits); CUDA gives each row a warp,
-// whose lanes fold interleaved terms, combined in lane order: deterministic, equal to the CPU
+// whose lanes fold interleaved terms, combined by a fixed shuffle tree: deterministic, equal to the CPU
 // to rounding. Why: a thread per row leaves a short list of long rows (E points gathering
 // hundreds of L neighbours) to a few of the GPU's threads, each walking its row serially.
 template <typename T, typename Term, typename Op, typename Finish>

@@ -116,25 +116,45 @@ T reduce(int64_t n, T identity, F f, Op op) {
     return total;
 }
 
-// RowFold: one warp per row. Lane l folds the row's terms l, l + 32, ...; lane 0 then folds
-// the 32 lane totals in lane order, so the result depends only on the row's length.
+// RowFold: one warp per row. Lane l folds the row's terms l, l + 32, ...; the 32 lane totals
+// are then folded by a fixed shuffle tree (lane l with lane l + 16, then + 8, ..., + 1), so the
+// result depends only on the row's length. Types whose size is not a multiple of 4 bytes go
+// through shared memory, lane 0 folding the lane totals in lane order.
 inline constexpr int kRowLanes = 32;
+
+template <typename T>
+__device__ inline T shuffleDown(const T& value, int offset) {
+    static_assert(sizeof(T) % sizeof(int) == 0, "shuffled as 32-bit words");
+    int words[sizeof(T) / sizeof(int)];
+    memcpy(words, &value, sizeof(T));
+    for (int w = 0; w < static_cast<int>(sizeof(T) / sizeof(int)); ++w)
+        words[w] = __shfl_down_sync(0xffffffffu, words[w], offset);
+    alignas(T) unsigned char out[sizeof(T)];
+    memcpy(out, words, sizeof(T));
+    return *reinterpret_cast<const T*>(out);
+}
 
 template <typename T, typename Term, typename Op, typename Finish>
 __global__ void rowFoldKernel(int64_t n, const uint64_t* offsets, T identity, Term term, Op op, Finish finish) {
-    __shared__ alignas(T) unsigned char storage[sizeof(T) * kThreads];
-    T* shared = reinterpret_cast<T*>(storage);
     const int lane = static_cast<int>(threadIdx.x) % kRowLanes;
     const int64_t row = (static_cast<int64_t>(blockIdx.x) * blockDim.x + threadIdx.x) / kRowLanes;
     T acc = identity;
     if (row < n)
         for (uint64_t k = offsets[row] + lane; k < offsets[row + 1]; k += kRowLanes) acc = op(acc, term(row, k));
-    new (&shared[threadIdx.x]) T(acc);
-    __syncwarp();
-    if (lane == 0 && row < n) {
-        T total = identity;
-        for (int l = 0; l < kRowLanes; ++l) total = op(total, shared[threadIdx.x + l]);
-        finish(row, total);
+    if constexpr (sizeof(T) % sizeof(int) == 0) {
+        // Every lane of the warp shares `row`, so all 32 reach the shuffles.
+        for (int offset = kRowLanes / 2; offset > 0; offset /= 2) acc = op(acc, shuffleDown(acc, offset));
+        if (lane == 0 && row < n) finish(row, acc);
+    } else {
+        __shared__ alignas(T) unsigned char storage[sizeof(T) * kThreads];
+        T* shared = reinterpret_cast<T*>(storage);
+        new (&shared[threadIdx.x]) T(acc);
+        __syncwarp();
+        if (lane == 0 && row < n) {
+            T total = identity;
+            for (int l = 0; l < kRowLanes; ++l) total = op(total, shared[threadIdx.x + l]);
+            finish(row, total);
+        }
     }
 }
 
