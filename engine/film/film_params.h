@@ -84,6 +84,9 @@ struct FilmParams {
     double dilationLimit = 0.2;       // dt <= dilationLimit / max |div_s v|
     double maxStep = 1.0 / 30.0;      // s
     double normalSmoothing = 0.1;     // XSPH on E's normal velocity (MELP XSPH_V_Norm)
+    // XSPH on E's tangential velocity (the supplement's and MELP's XSPH_V_Tang): without it a
+    // grid-scale tangential mode grows where the film stretches (docs/film-dynamics.md).
+    double tangentialSmoothing = 0.999;
     // E relaxation sweep: shift = -strength dx_E h T(grad n) / n (redistribute.h). Chosen, not
     // tuned: with it the E areas' max/min stayed at 1.001 on the resting bubble and reached
     // 1.13 after 95 substeps of the draining one (1.08 without redistribution by 35 substeps).

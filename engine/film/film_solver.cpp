@@ -722,6 +722,12 @@ void FilmSolver::substep(double dt) {
     const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
                               mE.span<Attr::Velocity>()};
     mLastSolve = tangentialStep(d, selfContext(mE, mESelf), tf, mP, dt, mGammaSolved, mUt.span());
+    if (mP.tangentialSmoothing > 0) {
+        core::Buffer<Vec3f> smoothed(d, ne);
+        smoothTangentialVelocity(d, nf, mESelf, static_cast<float>(mP.tangentialSmoothing), mUt.span(),
+                                 smoothed.span());
+        mUt = std::move(smoothed);
+    }
     if (pins) film_solver_kernels::pinVec(d, ne, mEPinned.data(), mUt.data());
     film_solver_kernels::composeVelocity(d, mE, mVnSmooth.data(), mUt.data());
     mPhases.mark("tangential (eq. 9, eq. 1)");

@@ -104,6 +104,35 @@ void smoothNormalVelocity(core::Device d, const NormalFields& f, const Neighborh
     });
 }
 
+void smoothTangentialVelocity(core::Device d, const NormalFields& f, const Neighborhood& self, float alpha,
+                              core::Span<const Vec3f> u, core::Span<Vec3f> out) {
+    const NeighborView nb = self.view();
+    const float h = self.radius;
+    const Vec3f* P = f.position.data();
+    const Vec3f* N = f.normal.data();
+    const float* a = f.area.data();
+    const Vec3f* v = u.data();
+    Vec3f* o = out.data();
+    core::ParallelFor(d, u.size(), RIME_XPU_LAMBDA(int64_t i) {
+        const Vec3f xa = P[i], na = N[i], ua = v[i];
+        double sx = 0.0, sy = 0.0, sz = 0.0;
+        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+            const uint32_t j = nb.indices[k];
+            if (dot(na, N[j]) < 0.2f) continue;
+            const Vec3f dx = xa - P[j];
+            const Vec3f t = dx - na * dot(dx, na);
+            const Vec3f uj = v[j] - na * dot(v[j], na);
+            const double w = static_cast<double>(a[j]) * QuinticKernel::w2(length(t), h);
+            sx += w * (uj.x - ua.x);
+            sy += w * (uj.y - ua.y);
+            sz += w * (uj.z - ua.z);
+        }
+        const Vec3f r{static_cast<float>(ua.x + alpha * sx), static_cast<float>(ua.y + alpha * sy),
+                      static_cast<float>(ua.z + alpha * sz)};
+        o[i] = r - na * dot(r, na);
+    });
+}
+
 double volumeFlux(core::Device d, core::Span<const float> area, core::Span<const float> vn) {
     const float* a = area.data();
     const float* v = vn.data();

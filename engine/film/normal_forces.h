@@ -51,6 +51,12 @@ double applyGasPressure(core::Device d, core::Span<const float> area, core::Span
 void smoothNormalVelocity(core::Device d, const NormalFields& f, const Neighborhood& self, float alpha,
                           core::Span<const float> vn, core::Span<float> out);
 
+// XSPH on the tangential velocity, u_i += alpha sum_j a_j (P_i u_j - u_i) W-bar_ij with P_i the
+// projection onto i's tangent plane (MELP's XSPH_V_Tang; the supplement's 0.999): damps the
+// grid-scale tangential modes that eq. (9)'s operators barely see (docs/film-dynamics.md).
+void smoothTangentialVelocity(core::Device d, const NormalFields& f, const Neighborhood& self, float alpha,
+                              core::Span<const core::Vec3f> u, core::Span<core::Vec3f> out);
+
 // sum_i a_i vn_i (the volume flux), in double, fixed order.
 double volumeFlux(core::Device d, core::Span<const float> area, core::Span<const float> vn);
 
