@@ -723,10 +723,10 @@ void FilmSolver::substep(double dt) {
                               mE.span<Attr::Velocity>()};
     mLastSolve = tangentialStep(d, selfContext(mE, mESelf), tf, mP, dt, mGammaSolved, mUt.span());
     if (mP.tangentialSmoothing > 0) {
-        core::Buffer<Vec3f> smoothed(d, ne);
+        // mScratch is free until the redistribution below overwrites it.
         smoothTangentialVelocity(d, nf, mESelf, static_cast<float>(mP.tangentialSmoothing), mUt.span(),
-                                 smoothed.span());
-        mUt = std::move(smoothed);
+                                 mScratch.span());
+        std::swap(mUt, mScratch);
     }
     if (pins) film_solver_kernels::pinVec(d, ne, mEPinned.data(), mUt.data());
     film_solver_kernels::composeVelocity(d, mE, mVnSmooth.data(), mUt.data());

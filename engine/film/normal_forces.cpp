@@ -81,6 +81,26 @@ double applyGasPressure(core::Device d, core::Span<const float> area, core::Span
     return pNew;
 }
 
+namespace {
+
+// The XSPH sum of E point i: f(j, a_j W-bar(|t_ij|)) for every neighbour j on i's side of the
+// surface (n_i . n_j >= 0.2), t_ij the offset in i's plane. Shared by the normal and the
+// tangential pass.
+template <typename F>
+RIME_XPU_INLINE void forEachXsphNeighbour(const NeighborView& nb, const Vec3f* P, const Vec3f* N, const float* a,
+                                          float h, int64_t i, F&& f) {
+    const Vec3f xa = P[i], na = N[i];
+    for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+        const uint32_t j = nb.indices[k];
+        if (dot(na, N[j]) < 0.2f) continue;
+        const Vec3f dx = xa - P[j];
+        const Vec3f t = dx - na * dot(dx, na);
+        f(j, static_cast<double>(a[j]) * QuinticKernel::w2(length(t), h));
+    }
+}
+
+}  // namespace
+
 void smoothNormalVelocity(core::Device d, const NormalFields& f, const Neighborhood& self, float alpha,
                           core::Span<const float> vn, core::Span<float> out) {
     const NeighborView nb = self.view();
@@ -91,15 +111,8 @@ void smoothNormalVelocity(core::Device d, const NormalFields& f, const Neighborh
     const float* v = vn.data();
     float* o = out.data();
     core::ParallelFor(d, vn.size(), RIME_XPU_LAMBDA(int64_t i) {
-        const Vec3f xa = P[i], na = N[i];
         double s = 0.0;
-        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
-            const uint32_t j = nb.indices[k];
-            if (dot(na, N[j]) < 0.2f) continue;
-            const Vec3f dx = xa - P[j];
-            const Vec3f t = dx - na * dot(dx, na);
-            s += static_cast<double>(a[j]) * QuinticKernel::w2(length(t), h) * (v[j] - v[i]);
-        }
+        forEachXsphNeighbour(nb, P, N, a, h, i, [&](uint32_t j, double w) { s += w * (v[j] - v[i]); });
         o[i] = static_cast<float>(v[i] + alpha * s);
     });
 }
@@ -114,19 +127,14 @@ void smoothTangentialVelocity(core::Device d, const NormalFields& f, const Neigh
     const Vec3f* v = u.data();
     Vec3f* o = out.data();
     core::ParallelFor(d, u.size(), RIME_XPU_LAMBDA(int64_t i) {
-        const Vec3f xa = P[i], na = N[i], ua = v[i];
+        const Vec3f na = N[i], ua = v[i];
         double sx = 0.0, sy = 0.0, sz = 0.0;
-        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
-            const uint32_t j = nb.indices[k];
-            if (dot(na, N[j]) < 0.2f) continue;
-            const Vec3f dx = xa - P[j];
-            const Vec3f t = dx - na * dot(dx, na);
+        forEachXsphNeighbour(nb, P, N, a, h, i, [&](uint32_t j, double w) {
             const Vec3f uj = v[j] - na * dot(v[j], na);
-            const double w = static_cast<double>(a[j]) * QuinticKernel::w2(length(t), h);
             sx += w * (uj.x - ua.x);
             sy += w * (uj.y - ua.y);
             sz += w * (uj.z - ua.z);
-        }
+        });
         const Vec3f r{static_cast<float>(ua.x + alpha * sx), static_cast<float>(ua.y + alpha * sy),
                       static_cast<float>(ua.z + alpha * sz)};
         o[i] = r - na * dot(r, na);

@@ -48,7 +48,8 @@ SurfactantSystem::SurfactantSystem(core::Device d, const OperatorContext& c,
                                    core::Span<const float> gammaStar, core::Span<const float> thickness,
                                    core::Span<const float> temperature, const SurfactantParams& params)
     : mDevice(d), mC(c), mParams(params), mC0(d, c.targetCount), mK(d, c.targetCount),
-      mB(d, c.targetCount), mPairs(d, c), mGrad(d, c.targetCount) {
+      mB(d, c.targetCount), mPairs(d, c),
+      mGrad(d, params.laplacian == SurfactantLaplacian::Pair ? 0 : c.targetCount) {
     const int64_t n = c.targetCount;
     if (gammaStar.size() != n || thickness.size() != n || temperature.size() != n)
         throw Error("surfactant system: field sizes do not match the surface set");

@@ -67,7 +67,7 @@ private:
     core::Buffer<double> mC0, mK;
     core::Buffer<core::Vec3d> mB;
     PairTable mPairs;  // the context's pair geometry: apply() runs two sums over it per product
-    mutable core::Buffer<core::Vec3d> mGrad;  // scratch of apply()
+    mutable core::Buffer<core::Vec3d> mGrad;  // scratch of apply() (the two-pass product only)
 };
 
 }  // namespace rime::film
