@@ -15,6 +15,14 @@ enum class SurfactantLaplacian {
     Pair,               // eq. (12)'s pair Laplacian (as lap_s T): compact, one pass per product
 };
 
+// The surface divergence that thins L's film in eq. (3) (film_solver.cpp, updateLScalars).
+enum class ThicknessDivergence {
+    // eq. (12)'s divergence of E's velocity at E (what eq. (9) sees), Shepard-averaged to L
+    SurfaceOperator,
+    // the trace of L's APIC matrix in its tangent plane (the gather's fitted gradient)
+    AffineTrace,
+};
+
 struct FilmParams {
     // --- liquid and surfactant ---
     double density = 1000.0;           // rho, kg/m^3 (water)
@@ -81,6 +89,10 @@ struct FilmParams {
     // so 1 leaves 2x.
     double capillaryCfl = 1.0;
     double definitenessMargin = 0.5;  // keep dt^2 k1 X Gamma* <= margin (c0 < 0 in eq. (9))
+    // eq. (3)'s divergence. The affine trace sees a grid-scale tangential mode that eq. (9)'s
+    // operators do not, and thins the film in stripes that bind the dilation limit at 2M L
+    // (docs/film-dynamics.md, "The divergence in eq. (3)").
+    ThicknessDivergence thicknessDivergence = ThicknessDivergence::SurfaceOperator;
     double dilationLimit = 0.2;       // dt <= dilationLimit / max |div_s v|
     double maxStep = 1.0 / 30.0;      // s
     double normalSmoothing = 0.1;     // XSPH on E's normal velocity (MELP XSPH_V_Norm)

@@ -92,13 +92,13 @@ void composeVelocity(core::Device d, ParticleSet& e, const float* vn, const Vec3
     core::ParallelFor(d, e.size(), RIME_XPU_LAMBDA(int64_t i) { v[i] = N[i] * vn[i] + ut[i]; });
 }
 
-// Eq. (3) on L, d eta/dt = -eta div_s v with div_s v = t1.C t1 + t2.C t2 (the APIC matrix is
-// the fitted velocity gradient in L's tangent plane, so its trace there is the full surface
-// divergence, normal motion included), implicit: eta /= 1 + dt div. Then MELP's relaxation
-// toward E's thickness at L (Shepard over L's E neighbours) and the temperature relaxation.
-// Returns max |div_s v|.
+// Eq. (3) on L, d eta/dt = -eta div_s v, implicit: eta /= 1 + dt div. div_s v is the Shepard
+// average over L's E neighbours of divE (eq. (12)'s divergence of E's velocity, normal motion
+// included), or, with divE null, t1.C t1 + t2.C t2 (the APIC matrix is the fitted velocity
+// gradient in L's tangent plane). Then MELP's relaxation toward E's thickness at L (Shepard
+// over the same neighbours) and the temperature relaxation. Returns max |div_s v|.
 double updateLScalars(core::Device d, ParticleSet& l, const ParticleSet& e, const float* etaE,
-                      const Neighborhood& lToE, FilmParams p, double dt) {
+                      const float* divE, const Neighborhood& lToE, FilmParams p, double dt) {
     const NeighborView nb = lToE.view();
     const float h = lToE.radius;
     const Vec3f* xl = l.data<Attr::Position>();
@@ -114,17 +114,23 @@ double updateLScalars(core::Device d, ParticleSet& l, const ParticleSet& e, cons
     return core::Reduce(
         d, l.size(), 0.0,
         RIME_XPU_LAMBDA(int64_t i)->double {
-            Vec3f t1, t2;
-            orthonormalBasis(nl[i], &t1, &t2);
-            const Vec3f ct1{dot(cx[i], t1), dot(cy[i], t1), dot(cz[i], t1)};
-            const Vec3f ct2{dot(cx[i], t2), dot(cy[i], t2), dot(cz[i], t2)};
-            const double div = dot(t1, ct1) + dot(t2, ct2);
-            double sw = 0.0, se = 0.0;
+            double sw = 0.0, se = 0.0, sd = 0.0;
             for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
                 const uint32_t j = nb.indices[k];
                 const double w = QuinticKernel::w3(length(xl[i] - xe[j]), h);
                 sw += w;
                 se += w * etaE[j];
+                if (divE) sd += w * divE[j];
+            }
+            double div = 0.0;
+            if (divE) {
+                div = sw > 0.0 ? sd / sw : 0.0;
+            } else {
+                Vec3f t1, t2;
+                orthonormalBasis(nl[i], &t1, &t2);
+                const Vec3f ct1{dot(cx[i], t1), dot(cy[i], t1), dot(cz[i], t1)};
+                const Vec3f ct2{dot(cx[i], t2), dot(cy[i], t2), dot(cz[i], t2)};
+                div = dot(t1, ct1) + dot(t2, ct2);
             }
             double next = eta[i] / (1.0 + dt * div);
             if (sw > 0.0) next += relax * (se / sw - next);
@@ -741,7 +747,14 @@ void FilmSolver::substep(double dt) {
         film_solver_kernels::pinVec(d, nl, pin, mL.data<Attr::AffineY>());
         film_solver_kernels::pinVec(d, nl, pin, mL.data<Attr::AffineZ>());
     }
-    mMaxDilation = film_solver_kernels::updateLScalars(d, mL, mE, mESplatThickness.data(), mLToE, mP, dt);
+    const float* divE = nullptr;
+    if (mP.thicknessDivergence == ThicknessDivergence::SurfaceOperator) {
+        if (mEDivergence.size() != ne) mEDivergence = core::Buffer<float>(d, ne);
+        const core::Span<const Vec3f> vE = mE.span<Attr::Velocity>();
+        surfaceDivergence(d, selfContext(mE, mESelf), vE, vE, mEDivergence.span());
+        divE = mEDivergence.data();
+    }
+    mMaxDilation = film_solver_kernels::updateLScalars(d, mL, mE, mESplatThickness.data(), divE, mLToE, mP, dt);
     mPhases.mark("E -> L gather, L scalars");
     // 4. Advect, project L onto E's surface, redistribute E.
     if (mSetup.closed)

@@ -863,6 +863,12 @@ TEST_P(FilmSolverStepStudy, DISABLED_WhatBoundsTheSubstep) {
     s.lCount = n;
     s.eCount = n * 3 / 50;
     s.params.temperatureGradient = Vec3f{0.0f, 0.0f, -200.0f};
+    // Overrides of the defaults, for the comparisons in docs/film-dynamics.md.
+    if (const char* v = std::getenv("RIME_STUDY_STEPS_PER_PERIOD")) s.params.capillaryStepsPerPeriod = std::atof(v);
+    if (const char* v = std::getenv("RIME_STUDY_TANGENTIAL_SMOOTHING")) s.params.tangentialSmoothing = std::atof(v);
+    if (std::getenv("RIME_STUDY_ADJOINT_LAPLACIAN"))
+        s.params.surfactantLaplacian = SurfactantLaplacian::AdjointOfGradient;
+    if (std::getenv("RIME_STUDY_AFFINE_TRACE")) s.params.thicknessDivergence = ThicknessDivergence::AffineTrace;
     FilmSolver f(GetParam(), s);
     if (std::getenv("RIME_STUDY_QUIET")) {
         for (int frame = 1; frame <= frames; ++frame) {
@@ -914,5 +920,63 @@ TEST_P(FilmSolverStepStudy, DISABLED_WhatBoundsTheSubstep) {
 }
 
 RIME_INSTANTIATE_DEVICES(FilmSolverStepStudy);
+
+// Study, disabled: what the capillary-wave accuracy limit (capillaryStepsPerPeriod N, dt <=
+// lambda / (N c)) and the implicit weight beta buy, against a run at N = 32, beta = 0.33. Two
+// scenes at 20k L: a wobbling 5.5 x 5 x 5 cm ellipsoid (default drag, gravity off; the aspect
+// excess frame by frame over half a second) and the bench's bubble (200 K/m, warm base; L and E
+// state after 6 frames). Per row: substeps a frame, the ellipsoid's worst aspect deviation from
+// the reference (in units of the initial excess) and the bubble's relative L2 differences.
+TEST(FilmSolverStudy, DISABLED_CapillaryStepsPerPeriod) {
+    const double frame = 1.0 / 30.0;
+    const int wobbleFrames = 15, bubbleFrames = 6;
+    struct Run {
+        std::vector<double> aspect;
+        Snapshot bubble;
+        double wobbleSubsteps = 0, bubbleSubsteps = 0;
+    };
+    auto runAt = [&](double stepsPerPeriod, double beta) {
+        Run r;
+        FilmSetup w = bubble();
+        w.shape = FilmSolverShape::Ellipsoid;
+        w.semiAxes = {0.055f, 0.05f, 0.05f};
+        w.params.gravity = {0, 0, 0};
+        w.params.capillaryStepsPerPeriod = stepsPerPeriod;
+        w.params.capillaryImplicitWeight = beta;
+        FilmSolver fw(Device::Cpu, w);
+        r.aspect.push_back(measureShape(fw).aspect - 1.0);
+        for (int k = 1; k <= wobbleFrames; ++k) {
+            fw.advanceTo(k * frame);
+            r.aspect.push_back(measureShape(fw).aspect - 1.0);
+        }
+        r.wobbleSubsteps = double(fw.steps()) / wobbleFrames;
+        FilmSetup b = bubble();
+        b.params.temperatureGradient = {0, 0, -200};
+        b.params.capillaryStepsPerPeriod = stepsPerPeriod;
+        b.params.capillaryImplicitWeight = beta;
+        FilmSolver fb(Device::Cpu, b);
+        for (int k = 1; k <= bubbleFrames; ++k) fb.advanceTo(k * frame);
+        r.bubbleSubsteps = double(fb.steps()) / bubbleFrames;
+        r.bubble = snapshotOf(fb);
+        return r;
+    };
+    const Run ref = runAt(32.0, 0.33);
+    auto print = [&](double n, double beta, const Run& r) {
+        double worst = 0;
+        for (size_t k = 0; k < r.aspect.size(); ++k) worst = std::max(worst, std::abs(r.aspect[k] - ref.aspect[k]));
+        std::printf("  N %4.1f, beta %.2f: wobble %5.2f substeps/frame, worst aspect deviation %.3f of the initial %.4f; "
+                    "bubble %5.2f substeps/frame, L P %.2e, L v %.2e, L eta %.2e, E v %.2e\n",
+                    n, beta, r.wobbleSubsteps, worst / ref.aspect[0], ref.aspect[0], r.bubbleSubsteps,
+                    relDiff(r.bubble.lP, ref.bubble.lP), relDiff(r.bubble.lV, ref.bubble.lV),
+                    relDiff(r.bubble.lEta, ref.bubble.lEta), relDiff(r.bubble.eV, ref.bubble.eV));
+        std::printf("    aspect excess:");
+        for (const double a : r.aspect) std::printf(" %+.4f", a);
+        std::printf("\n");
+        std::fflush(stdout);
+    };
+    print(32.0, 0.33, ref);
+    const double rows[][2] = {{16, 0.33}, {8, 0.33}, {4, 0.33}, {2, 0.33}, {8, 0.27}, {8, 0.25}};
+    for (const auto& row : rows) print(row[0], row[1], runAt(row[0], row[1]));
+}
 
 }  // namespace

@@ -108,6 +108,30 @@ TEST_P(FilmOperatorTest, SphereErrorsShrinkUnderRefinement) {
     EXPECT_LE(fine.killing, 1e-4);
 }
 
+// eq. (3) thins L by the divergence of E's full velocity (film_solver.cpp), so the normal
+// motion's part must be in it: a sphere expanding at V (w = V n) has div_s w = 2V/R, through
+// T_B (w_B - w_A) = V T_B (n_B - n_A), the normals' turn between neighbours.
+TEST_P(FilmOperatorTest, DivergenceOfNormalMotionIsTheAreaRate) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    const Device d = GetParam();
+    const int64_t n = 20000;
+    const float speed = 0.01f;  // m/s
+    SurfaceFixture s = makeSphere(SetKind::L, d, n, kR, kRadiusInSpacings);
+    const auto P = s.set.buffer<Attr::Position>().toHost();
+    std::vector<Vec3f> w(P.size());
+    for (size_t i = 0; i < P.size(); ++i) w[i] = P[i] * (speed / length(P[i]));
+    const rime::core::Buffer<Vec3f> wb = rime::core::Buffer<Vec3f>::fromHost(d, w);
+    rime::core::Buffer<float> div(d, n);
+    surfaceDivergence(d, selfContext(s.set, s.self), wb.span(), wb.span(), div.span());
+    const auto D = div.toHost();
+    const auto A = s.set.buffer<Attr::Area>().toHost();
+    const double exact = 2.0 * speed / kR;
+    L2 e;
+    for (size_t i = 0; i < P.size(); ++i) e.add(A[i], D[i] - exact, exact);
+    std::printf("  div_s(V n) = 2V/R: relative L2 error %.5f\n", e.relative());
+    EXPECT_LE(e.relative(), 0.05);
+}
+
 // The table of docs/film.md (slow; run with --gtest_also_run_disabled_tests).
 TEST(FilmOperatorStudy, DISABLED_ErrorTable) {
     for (float ratio : {3.0f, 4.0f, 6.0f, 8.0f})
