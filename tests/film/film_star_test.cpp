@@ -224,7 +224,9 @@ TEST_P(FilmStarTest, MarangoniFlowRunsFromWarmToCold) {
         for (const Vec3f& v : V) sum += v.x;
         const double mean = sum / double(V.size());
         std::printf(" %+.3e", mean);
-        if (k < 2) EXPECT_LT(mean, 0.0) << "substep " << k;
+        if (k < 2) {
+            EXPECT_LT(mean, 0.0) << "substep " << k;
+        }
     }
     std::printf(" m/s\n");
 }
