@@ -93,6 +93,10 @@ struct FilmParams {
     // operators do not, and thins the film in stripes that bind the dilation limit at 2M L
     // (docs/film-dynamics.md, "The divergence in eq. (3)").
     ThicknessDivergence thicknessDivergence = ThicknessDivergence::SurfaceOperator;
+    // The L -> E momentum splat with APIC's affine term C_p (x_e - x_p) (true) or without (PIC).
+    // APIC keeps a rigid rotation (99 % after 10 substeps without drag; PIC 83 %), and PIC does
+    // not remove the 2M band either (docs/film-dynamics.md).
+    bool affineSplat = true;
     double dilationLimit = 0.2;       // dt <= dilationLimit / max |div_s v|
     double maxStep = 1.0 / 30.0;      // s
     double normalSmoothing = 0.1;     // XSPH on E's normal velocity (MELP XSPH_V_Norm)

@@ -666,7 +666,7 @@ void FilmSolver::updateSurface() {
     transferWeightSums(d, mL.span<Attr::Position>(), mE.span<Attr::Position>(), mLToE, mWeightSums.span());
     splatConservative(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL, mWeightSums.span(),
                       mL.span<Attr::Volume>(), mEVolume.span());
-    splatMomentumApic(d, mE, mL, mEToL, mWeightSums.span(), mScratch.span());
+    splatMomentumApic(d, mE, mL, mEToL, mWeightSums.span(), mScratch.span(), mP.affineSplat);
     film_solver_kernels::finishSplat(d, mE, mEVolume.data(), mScratch.data(), mESplatThickness.data());
     // Concentrations on E are Shepard averages of L's (exact for constants also at open edges,
     // where the density areas and the normalised splat disagree; docs/film-dynamics.md).

@@ -9,7 +9,7 @@
 //      capillary_implicit.h; enclosed gas implicit; drag, optional gravity), XSPH on the normal
 //      velocity;
 //   2. tangential solve: eq. (9) for Gamma with T(x), velocity update eq. (1);
-//   3. E -> L APIC gather (velocity, affine C); L thickness by eq. (3) with div_s v = tr C, and
+//   3. E -> L APIC gather (velocity, affine C); L thickness by eq. (3) with E's div_s v, and
 //      MELP's relaxation toward the splatted thickness; L temperature relaxes to the ambient
 //      field; pinned (boundary) L and E get zero velocity;
 //   4. advect E (normal velocity, plus a free bubble's mean velocity tangentially) and L (full

@@ -423,6 +423,56 @@ TEST_P(FilmSolverTest, ImplicitCapillaryStepIsConsistentAndStableBeyondTheExplic
     EXPECT_LE(big.back(), 0.5 * big[0]);
 }
 
+// A rigid rotation about z (1 rad/s; no air drag, gravity or temperature gradient, so nothing
+// physical acts on it) must survive the substeps' E <-> L transfers: L's angular momentum after
+// 10 substeps, relative to the start, with the APIC splat and the plain (PIC) one, both without
+// the tangential XSPH pass; and, printed, with it (the default: a kernel average per substep).
+TEST_P(FilmSolverTest, RigidRotationSurvivesTheTransfers) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    const float omega = 1.0f;
+    auto angularMomentum = [](const FilmSolver& f) {
+        const auto P = f.lagrangian().buffer<Attr::Position>().toHost();
+        const auto V = f.lagrangian().buffer<Attr::Velocity>().toHost();
+        const auto vol = f.lagrangian().buffer<Attr::Volume>().toHost();
+        double lz = 0;
+        for (size_t i = 0; i < P.size(); ++i) lz += vol[i] * (P[i].x * V[i].y - P[i].y * V[i].x);
+        return lz;
+    };
+    auto kept = [&](bool affine, float smoothing) {
+        FilmSetup s = bubble();
+        s.params.gravity = {0, 0, 0};
+        s.params.airDrag = 0.0;
+        s.params.affineSplat = affine;
+        s.params.tangentialSmoothing = smoothing;
+        FilmSolver f(GetParam(), s);
+        ParticleSet& l = f.lagrangianMutable();
+        const std::vector<Vec3f> P = l.buffer<Attr::Position>().toHost();
+        std::vector<Vec3f> V(P.size());
+        for (size_t i = 0; i < P.size(); ++i) V[i] = Vec3f{-omega * P[i].y, omega * P[i].x, 0.0f};
+        l.buffer<Attr::Velocity>().copyFromHost(V);
+        // C = grad v = [omega]x: rows d v_x / dx = (0, -omega, 0), d v_y / dx = (omega, 0, 0).
+        l.buffer<Attr::AffineX>().copyFromHost(std::vector<Vec3f>(P.size(), Vec3f{0.0f, -omega, 0.0f}));
+        l.buffer<Attr::AffineY>().copyFromHost(std::vector<Vec3f>(P.size(), Vec3f{omega, 0.0f, 0.0f}));
+        l.buffer<Attr::AffineZ>().copyFromHost(std::vector<Vec3f>(P.size(), Vec3f{}));
+        f.refresh();
+        const double l0 = angularMomentum(f);
+        double t = 0;
+        for (int k = 0; k < 10; ++k) {
+            const double dt = f.limits().limit();
+            f.substep(dt);
+            t += dt;
+        }
+        const double r = angularMomentum(f) / l0;
+        std::printf("  %s splat, tangential XSPH %.3f: angular momentum after 10 substeps (%.3f s) %.4f of the start\n",
+                    affine ? "APIC" : "PIC ", smoothing, t, r);
+        return r;
+    };
+    const double apic = kept(true, 0.0f), pic = kept(false, 0.0f);
+    kept(true, FilmParams{}.tangentialSmoothing);
+    EXPECT_NEAR(apic, 1.0, 0.02);
+    EXPECT_LT(pic, apic);  // PIC averages the rotation over the kernel twice per substep
+}
+
 // The stability guard: a forced substep 20x the capillary limit of the explicit step blows up
 // without the guard and stays finite (and below the speed limit) with it.
 TEST_P(FilmSolverTest, GuardRescuesAnUnstableStep) {
