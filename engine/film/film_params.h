@@ -89,9 +89,10 @@ struct FilmParams {
     // so 1 leaves 2x.
     double capillaryCfl = 1.0;
     double definitenessMargin = 0.5;  // keep dt^2 k1 X Gamma* <= margin (c0 < 0 in eq. (9))
-    // eq. (3)'s divergence. The affine trace sees a grid-scale tangential mode that eq. (9)'s
-    // operators do not, and thins the film in stripes that bind the dilation limit at 2M L
-    // (docs/film-dynamics.md, "The divergence in eq. (3)").
+    // eq. (3)'s divergence. The affine trace sees the grid-scale tangential mode of the band at
+    // full strength and thins the film in its stripes: the dilation limit binds from frame 8 at
+    // 200k L without XSPH (the surface operator: not in 9 frames), and a frame earlier at 2M L,
+    // where it binds either way (docs/film-dynamics.md, "The divergence in eq. (3)").
     ThicknessDivergence thicknessDivergence = ThicknessDivergence::SurfaceOperator;
     // The L -> E momentum splat with APIC's affine term C_p (x_e - x_p) (true) or without (PIC).
     // APIC keeps a rigid rotation (99 % after 10 substeps without drag; PIC 83 %), and PIC does

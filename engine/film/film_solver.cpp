@@ -534,6 +534,7 @@ FilmSolver::FilmSolver(core::Device device, FilmSetup setup)
     mVnSmooth = core::Buffer<float>(device, ne);
     mVnStart = core::Buffer<float>(device, ne);
     mVnMove = core::Buffer<float>(device, ne);
+    mEDivergence = core::Buffer<float>(device, ne);
     mInvMass = core::Buffer<float>(device, ne);
     mUt = core::Buffer<Vec3f>(device, ne);
     mScratch = core::Buffer<Vec3f>(device, ne);
@@ -749,7 +750,6 @@ void FilmSolver::substep(double dt) {
     }
     const float* divE = nullptr;
     if (mP.thicknessDivergence == ThicknessDivergence::SurfaceOperator) {
-        if (mEDivergence.size() != ne) mEDivergence = core::Buffer<float>(d, ne);
         const core::Span<const Vec3f> vE = mE.span<Attr::Velocity>();
         surfaceDivergence(d, selfContext(mE, mESelf), vE, vE, mEDivergence.span());
         divE = mEDivergence.data();

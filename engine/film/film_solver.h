@@ -168,7 +168,7 @@ private:
     core::Buffer<float> mWeightSums, mEVolume, mEConcentration, mESplatThickness;
     core::Buffer<double> mGammaSolved;
     core::Buffer<float> mVn, mVnSmooth, mInvMass, mVnStart, mVnMove;
-    core::Buffer<float> mEDivergence;
+    core::Buffer<float> mEDivergence;  // eq. (12)'s div_s v on E, for eq. (3) on L
     core::Buffer<float> mCapillaryJacobian;  // per E self pair (implicit capillary step)
     core::Buffer<core::Vec3f> mUt, mScratch;
     // Fixed boundaries (Tube, Dome, Star): pinned E and L (on the rings, the foot, the frame),

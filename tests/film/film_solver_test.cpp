@@ -94,6 +94,15 @@ FilmSetup bubble() {
     return s;
 }
 
+// A wobbling bubble: a 5.5 x 5 x 5 cm ellipsoid, default drag, gravity off.
+FilmSetup wobblingBubble() {
+    FilmSetup s = bubble();
+    s.shape = FilmSolverShape::Ellipsoid;
+    s.semiAxes = {0.055f, 0.05f, 0.05f};
+    s.params.gravity = {0, 0, 0};
+    return s;
+}
+
 class FilmSolverTest : public ::testing::TestWithParam<Device> {};
 
 // Volume and surfactant live on L and no substep may change them: both totals (double, fixed
@@ -372,10 +381,7 @@ TEST_P(FilmSolverTest, WindPushesTheBubbleDownwind) {
 // bubble toward a sphere (more damped: the wobble's omega dt is 0.7 there).
 TEST_P(FilmSolverTest, ImplicitCapillaryStepIsConsistentAndStableBeyondTheExplicitLimit) {
     RIME_REQUIRE_DEVICE(GetParam());
-    FilmSetup s = bubble();
-    s.shape = FilmSolverShape::Ellipsoid;
-    s.semiAxes = {0.055f, 0.05f, 0.05f};
-    s.params.gravity = {0, 0, 0};
+    FilmSetup s = wobblingBubble();
     s.guard = false;
     FilmSetup explicitSetup = s;
     explicitSetup.params.capillaryImplicit = false;
@@ -987,10 +993,7 @@ TEST(FilmSolverStudy, DISABLED_CapillaryStepsPerPeriod) {
     };
     auto runAt = [&](double stepsPerPeriod, double beta) {
         Run r;
-        FilmSetup w = bubble();
-        w.shape = FilmSolverShape::Ellipsoid;
-        w.semiAxes = {0.055f, 0.05f, 0.05f};
-        w.params.gravity = {0, 0, 0};
+        FilmSetup w = wobblingBubble();
         w.params.capillaryStepsPerPeriod = stepsPerPeriod;
         w.params.capillaryImplicitWeight = beta;
         FilmSolver fw(Device::Cpu, w);
