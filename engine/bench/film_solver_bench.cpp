@@ -15,9 +15,11 @@ namespace {
 using rime::core::Device;
 using namespace rime::film;
 
-FilmSetup bubble(int64_t lCount) {
+// mg: 1 = the multigrid-preconditioned eq. (9) solve (the default), 0 = unpreconditioned.
+FilmSetup bubble(int64_t lCount, int64_t mg) {
     FilmSetup s;
     s.lCount = lCount;
+    s.params.surfactantPreconditioner = mg ? SurfactantPreconditioner::Multigrid : SurfactantPreconditioner::None;
     s.eCount = lCount * 3 / 50;  // 1200 E for 20000 L
     s.params.temperatureGradient = rime::core::Vec3f{0.0f, 0.0f, -200.0f};  // K/m: warm base
     return s;
@@ -26,7 +28,7 @@ FilmSetup bubble(int64_t lCount) {
 void BM_FilmSolverFrame(benchmark::State& state, Device d) {
     if (rime::bench::skipUnavailable(state, d)) return;
     constexpr double kFrame = 1.0 / 30.0;
-    FilmSolver solver(d, bubble(state.range(0)));
+    FilmSolver solver(d, bubble(state.range(0), state.range(1)));
     solver.advanceTo(kFrame);  // warm-up frame
     uint64_t substeps = 0;
     int64_t frames = 0;
@@ -48,16 +50,24 @@ void BM_FilmSolverFrame(benchmark::State& state, Device d) {
 void BM_FilmSolverPhases(benchmark::State& state, Device d) {
     if (rime::bench::skipUnavailable(state, d)) return;
     constexpr double kFrame = 1.0 / 30.0;
-    FilmSolver solver(d, bubble(state.range(0)));
+    FilmSolver solver(d, bubble(state.range(0), state.range(1)));
     solver.advanceTo(kFrame);
     solver.phaseTimer().enable(true);
     const uint64_t before = solver.steps();
+    const rime::core::CudaTraffic trafficBefore = rime::core::cudaTraffic();
     rime::bench::timeIterations(state, d, rime::bench::noPrepare,
                                 [&] { solver.advanceTo(solver.time() + kFrame); });
+    const rime::core::CudaTraffic trafficAfter = rime::core::cudaTraffic();
     const double substeps = static_cast<double>(solver.steps() - before);
     for (const auto& [phase, seconds] : solver.phaseTimer().totals())
         state.counters[phase] = 1e3 * seconds / substeps;
     state.counters["substeps"] = substeps;
+    if (d == Device::Cuda) {  // what bounds the small sizes: launches and waits, not work
+        state.counters["launches/substep"] =
+            static_cast<double>(trafficAfter.launches - trafficBefore.launches) / substeps;
+        state.counters["host waits/substep"] =
+            static_cast<double>(trafficAfter.hostWaits - trafficBefore.hostWaits) / substeps;
+    }
     state.counters["eq9 iterations (last)"] = solver.lastSolve().iterations;
     state.counters["capillary iterations (last)"] = solver.lastCapillarySolve().iterations;
 }
@@ -66,15 +76,16 @@ void BM_FilmSolverPhases(benchmark::State& state, Device d) {
 // ~6.6 s with the implicit capillary step); 2M L, ten times that per substep and more substeps
 // (not measured), is left to the GPU.
 BENCHMARK_CAPTURE(BM_FilmSolverFrame, cpu, Device::Cpu)
-    ->ArgName("L")->Arg(20000)->Arg(200000)
+    ->ArgNames({"L", "mg"})->ArgsProduct({{20000, 200000}, {0, 1}})
     ->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_FilmSolverFrame, cuda, Device::Cuda)
-    ->ArgName("L")->Arg(20000)->Arg(200000)->Arg(2000000)
+    ->ArgNames({"L", "mg"})->ArgsProduct({{20000, 200000, 2000000}, {0, 1}})
     ->Iterations(3)->UseManualTime()->Unit(benchmark::kSecond);
 
 BENCHMARK_CAPTURE(BM_FilmSolverPhases, cpu, Device::Cpu)
-    ->ArgName("L")->Arg(20000)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+    ->ArgNames({"L", "mg"})->ArgsProduct({{20000}, {0, 1}})->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_FilmSolverPhases, cuda, Device::Cuda)
-    ->ArgName("L")->Arg(20000)->Arg(200000)->Arg(2000000)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+    ->ArgNames({"L", "mg"})->ArgsProduct({{20000, 200000, 2000000}, {0, 1}})
+    ->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Device selection and the memory functions of both backends. The CUDA
 // runtime is called from this host-compiled file through its C API
 // (cuda_runtime_api.h); no nvcc is needed here.
+#include <atomic>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -176,6 +177,17 @@ void deviceDeallocate(Device d, void* ptr) noexcept {
 #endif
 }
 
+namespace {
+std::atomic<uint64_t> gLaunches{0}, gHostWaits{0};
+}  // namespace
+
+CudaTraffic cudaTraffic() {
+    return {gLaunches.load(std::memory_order_relaxed), gHostWaits.load(std::memory_order_relaxed)};
+}
+
+void detail::countLaunch() { gLaunches.fetch_add(1, std::memory_order_relaxed); }
+void detail::countHostWait() { gHostWaits.fetch_add(1, std::memory_order_relaxed); }
+
 void deviceCopy(void* dst, Device dstDevice, const void* src, Device srcDevice,
                 std::size_t bytes) {
     if (bytes == 0) return;
@@ -184,6 +196,7 @@ void deviceCopy(void* dst, Device dstDevice, const void* src, Device srcDevice,
         return;
     }
 #if defined(RIME_HAS_CUDA)
+    if (dstDevice == Device::Cpu) detail::countHostWait();
     RIME_CUDA_CALL(cudaMemcpy(dst, src, bytes, copyKind(dstDevice, srcDevice)));
 #else
     requireDevice(Device::Cuda);

@@ -1,6 +1,7 @@
 // Which processor runs a computation, chosen at run time (--device).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -33,5 +34,18 @@ std::vector<Device> compiledDevices();
 
 // One line describing the device: name, memory, driver (for logs/metadata).
 std::string describeDevice(Device d);
+
+// GPU work queued by this process so far: kernel launches (a CUB scan or sort counts as one)
+// and copies that make the host wait for the device. For the benchmarks' launch counts: the
+// small sizes are bound by these, not by the work.
+struct CudaTraffic {
+    uint64_t launches = 0, hostWaits = 0;
+};
+CudaTraffic cudaTraffic();
+
+namespace detail {
+void countLaunch();
+void countHostWait();
+}  // namespace detail
 
 }  // namespace rime::core

@@ -23,6 +23,12 @@ enum class ThicknessDivergence {
     AffineTrace,
 };
 
+// The right preconditioner of the eq. (9) solve (multigrid.h).
+enum class SurfactantPreconditioner {
+    None,
+    Multigrid,  // aggregation multigrid V-cycle (the pair Laplacian only; None with the other)
+};
+
 struct FilmParams {
     // --- liquid and surfactant ---
     double density = 1000.0;           // rho, kg/m^3 (water)
@@ -119,6 +125,10 @@ struct FilmParams {
     // amplification converge where the supplement's composition stalls, and the film's runs
     // are 25-300x less sensitive to rounding (docs/film-dynamics.md, "The Laplacian of eq. (9)").
     SurfactantLaplacian surfactantLaplacian = SurfactantLaplacian::Pair;
+    // Multigrid on E from multigridMinRows E points up: unpreconditioned BiCGSTAB needs
+    // iterations in proportion to 1/h (docs/film-dynamics.md, "Preconditioning eq. (9)").
+    SurfactantPreconditioner surfactantPreconditioner = SurfactantPreconditioner::Multigrid;
+    int64_t multigridMinRows = 0;
 
     // --- stability guard ---
     double maxSpeed = 20.0;  // m/s: twice the Culick speed of a 500 nm film

@@ -158,16 +158,29 @@ double sumFloat(core::Device d, const float* a, int64_t n) {
     return core::Reduce(d, n, 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return a[i]; }, SumD{});
 }
 
+// Sum of the area and the area-weighted velocity: four sums in one pass (each component folds
+// in Reduce's order, so the bits of four separate sums) and one wait for the device.
+struct AreaMoment {
+    double area = 0, x = 0, y = 0, z = 0;
+};
+struct SumAreaMoment {
+    RIME_XPU_INLINE AreaMoment operator()(const AreaMoment& a, const AreaMoment& b) const {
+        return {a.area + b.area, a.x + b.x, a.y + b.y, a.z + b.z};
+    }
+};
+
 // The area-weighted mean of E's velocity (double, fixed order).
 Vec3f meanVelocity(core::Device d, const ParticleSet& e) {
     const float* A = e.data<Attr::Area>();
     const Vec3f* v = e.data<Attr::Velocity>();
-    double m[3], sa = sumFloat(d, A, e.size());
-    for (int k = 0; k < 3; ++k)
-        m[k] = core::Reduce(
-            d, e.size(), 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return static_cast<double>(A[i]) * v[i][k]; },
-            SumD{});
-    return {static_cast<float>(m[0] / sa), static_cast<float>(m[1] / sa), static_cast<float>(m[2] / sa)};
+    const AreaMoment m = core::Reduce(
+        d, e.size(), AreaMoment{},
+        RIME_XPU_LAMBDA(int64_t i)->AreaMoment {
+            const double a = A[i];
+            return {a, a * v[i].x, a * v[i].y, a * v[i].z};
+        },
+        SumAreaMoment{});
+    return {static_cast<float>(m.x / m.area), static_cast<float>(m.y / m.area), static_cast<float>(m.z / m.area)};
 }
 
 void advectL(core::Device d, ParticleSet& l, double dt) {
@@ -191,18 +204,25 @@ double maxSpeed(core::Device d, const Vec3f* v, int64_t n) {
         d, n, 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return length(v[i]); }, MaxD{});
 }
 
-double maxCapillarySpeed(core::Device d, const ParticleSet& e, const float* conc, FilmParams p) {
+// maxSpeed left on the device at *out (no wait).
+void maxSpeedInto(core::Device d, const Vec3f* v, int64_t n, double* out) {
+    core::ReduceInto(
+        d, n, 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return length(v[i]); }, MaxD{}, out);
+}
+
+// max sqrt(2 gamma / m) over E, left on the device at *out.
+void maxCapillarySpeedInto(core::Device d, const ParticleSet& e, const float* conc, FilmParams p, double* out) {
     const float* eta = e.data<Attr::Thickness>();
     const float* T = e.data<Attr::Temperature>();
     const double sR = p.marangoniScale * p.gasConstant, air = p.airDensity * p.airAddedMassLength;
-    return core::Reduce(
+    core::ReduceInto(
         d, e.size(), 0.0,
         RIME_XPU_LAMBDA(int64_t i)->double {
             const double g = surfaceTension(p.surfaceTension0, sR, T[i], conc[i]);
             const double m = p.density * eta[i] + air;
             return g > 0.0 && m > 0.0 ? sqrt(2.0 * g / m) : 0.0;
         },
-        MaxD{});
+        MaxD{}, out);
 }
 
 // The lowest E index whose EOS surface tension is not positive (too hot or too much surfactant
@@ -779,13 +799,22 @@ void FilmSolver::substep(double dt) {
 }
 
 StepLimits FilmSolver::limits() const {
-    StepInputs in;
-    in.spacing = mSpacing;
-    in.maxSpeed = maxParticleSpeed();
-    in.capillarySpeed = film_solver_kernels::maxCapillarySpeed(mDevice, mE, mEConcentration.data(), mP);
+    // The four maxima stay on the device until one copy brings them all: one wait, not four.
+    core::Buffer<double> maxima(mDevice, 4);
+    double* m = maxima.data();
+    film_solver_kernels::maxSpeedInto(mDevice, mE.data<Attr::Velocity>(), mE.size(), m);
+    film_solver_kernels::maxSpeedInto(mDevice, mL.data<Attr::Velocity>(), mL.size(), m + 1);
+    film_solver_kernels::maxCapillarySpeedInto(mDevice, mE, mEConcentration.data(), mP, m + 2);
     const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
                               mE.span<Attr::Velocity>()};
-    in.definitenessRate = definitenessRate(mDevice, selfContext(mE, mESelf), tf, mP);
+    definitenessRateInto(mDevice, selfContext(mE, mESelf), tf, mP, m + 3);
+    double host[4];
+    core::deviceCopy(host, core::Device::Cpu, m, mDevice, sizeof(host));
+    StepInputs in;
+    in.spacing = mSpacing;
+    in.maxSpeed = std::max(host[0], host[1]);
+    in.capillarySpeed = host[2];
+    in.definitenessRate = host[3];
     in.maxDilation = mMaxDilation;
     return stepLimits(mP, in);
 }

@@ -67,6 +67,13 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
     double* x = xBuf.data();
     double *r = rBuf.data(), *r0 = r0Buf.data(), *p = pBuf.data(), *v = vBuf.data(), *s = sBuf.data(),
            *t = tBuf.data();
+    // Right preconditioning: the products see M p and M s, and x moves along them.
+    const LinearOperator* M = opt.preconditioner;
+    core::Buffer<double> pHatBuf(d, M ? n : 0), sHatBuf(d, M ? n : 0);
+    const core::Buffer<double>& pDir = M ? pHatBuf : pBuf;
+    const core::Buffer<double>& sDir = M ? sHatBuf : sBuf;
+    const double* pHat = pDir.data();
+    const double* sHat = sDir.data();
     KrylovResult res;
     const double bnorm = std::sqrt(dotProduct(d, bBuf.data(), bBuf.data(), n));
     if (bnorm == 0.0) {
@@ -93,7 +100,8 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
     BiCgStabScalars* sc = scalars.data();
     const int checkEvery = d == core::Device::Cpu ? 1 : kStopCheckInterval;
     for (int it = 0; it < opt.maxIterations; ++it) {
-        A.apply(pBuf, vBuf);
+        if (M) M->apply(pBuf, pHatBuf);
+        A.apply(pDir, vBuf);
         core::ReduceThen(
             d, n, 0.0, RIME_XPU_LAMBDA(int64_t i) { return r0[i] * v[i]; },
             RIME_XPU_LAMBDA(double a, double b) { return a + b; },
@@ -105,7 +113,8 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
         core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
             if (!sc->stop) s[i] = r[i] - sc->alpha * v[i];
         });
-        A.apply(sBuf, tBuf);
+        if (M) M->apply(sBuf, sHatBuf);
+        A.apply(sDir, tBuf);
         core::ReduceThen(
             d, n, DotPair{}, RIME_XPU_LAMBDA(int64_t i) { return DotPair{t[i] * t[i], t[i] * s[i]}; },
             RIME_XPU_LAMBDA(DotPair a, DotPair b) { return DotPair{a.first + b.first, a.second + b.second}; },
@@ -118,7 +127,7 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
             d, n, DotPair{},
             RIME_XPU_LAMBDA(int64_t i) {
                 if (!sc->stop) {
-                    x[i] += sc->alpha * p[i] + sc->omega * s[i];
+                    x[i] += sc->alpha * pHat[i] + sc->omega * sHat[i];
                     r[i] = s[i] - sc->omega * t[i];
                 }
                 return DotPair{r[i] * r[i], r[i] * r0[i]};
@@ -177,7 +186,8 @@ KrylovResult gmres(core::Device d, const LinearOperator& A, const core::Buffer<d
     const int m = opt.restart > 0 ? opt.restart : 1;
     std::vector<core::Buffer<double>> V;
     for (int j = 0; j <= m; ++j) V.emplace_back(d, n);
-    core::Buffer<double> rBuf(d, n), tBuf(d, n), wBuf(d, n);
+    const LinearOperator* M = opt.preconditioner;
+    core::Buffer<double> rBuf(d, n), tBuf(d, n), wBuf(d, n), zBuf(d, M ? n : 0);
     KrylovResult res;
     const double bnorm = std::sqrt(dotProduct(d, bBuf.data(), bBuf.data(), n));
     if (bnorm == 0.0) {
@@ -195,7 +205,12 @@ KrylovResult gmres(core::Device d, const LinearOperator& A, const core::Buffer<d
         g[0] = beta;
         int k = 0;
         for (; k < m && res.iterations < opt.maxIterations; ++k) {
-            A.apply(V[k], wBuf);
+            if (M) {
+                M->apply(V[k], zBuf);
+                A.apply(zBuf, wBuf);
+            } else {
+                A.apply(V[k], wBuf);
+            }
             ++res.iterations;
             for (int i = 0; i <= k; ++i) {  // modified Gram-Schmidt
                 h(i, k) = dotProduct(d, wBuf.data(), V[i].data(), n);
@@ -226,7 +241,14 @@ KrylovResult gmres(core::Device d, const LinearOperator& A, const core::Buffer<d
             for (int j = i + 1; j < k; ++j) sum -= h(i, j) * y[j];
             y[i] = h(i, i) != 0.0 ? sum / h(i, i) : 0.0;
         }
-        for (int i = 0; i < k; ++i) axpy(d, y[i], V[i].data(), xBuf.data(), n);
+        if (M) {  // x += M (V y)
+            wBuf.zero();
+            for (int i = 0; i < k; ++i) axpy(d, y[i], V[i].data(), wBuf.data(), n);
+            M->apply(wBuf, zBuf);
+            axpy(d, 1.0, zBuf.data(), xBuf.data(), n);
+        } else {
+            for (int i = 0; i < k; ++i) axpy(d, y[i], V[i].data(), xBuf.data(), n);
+        }
         res.residual = trueResidual(d, A, bBuf, xBuf, rBuf, tBuf, bnorm);  // restart from the true r
         if (k == 0 || !std::isfinite(res.residual)) break;
     }

@@ -23,18 +23,21 @@ struct KrylovResult {
 
 enum class KrylovMethod { BiCgStab, Gmres };
 
-struct KrylovOptions {
-    KrylovMethod method = KrylovMethod::BiCgStab;
-    double tolerance = 1e-8;  // on ||b - A x|| / ||b||
-    int maxIterations = 500;  // matrix-vector products / 2 (BiCGSTAB), or products (GMRES)
-    int restart = 50;         // GMRES(m): Krylov basis size before a restart
-};
-
 // y = A x, both resident on the solver's device.
 class LinearOperator {
 public:
     virtual ~LinearOperator() = default;
     virtual void apply(const core::Buffer<double>& x, core::Buffer<double>& y) const = 0;
+};
+
+struct KrylovOptions {
+    KrylovMethod method = KrylovMethod::BiCgStab;
+    double tolerance = 1e-8;  // on ||b - A x|| / ||b||
+    int maxIterations = 500;  // matrix-vector products / 2 (BiCGSTAB), or products (GMRES)
+    int restart = 50;         // GMRES(m): Krylov basis size before a restart
+    // M ~ A^-1, applied on the right (A M u = b, x = M u): the residual the tolerance is on
+    // stays the true one of A x = b. M must be linear and fixed. None: unpreconditioned.
+    const LinearOperator* preconditioner = nullptr;
 };
 
 // Solves A x = b; x holds the initial guess on entry. Stops when the

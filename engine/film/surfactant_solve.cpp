@@ -42,6 +42,22 @@ void surfactantCoefficients(core::Device d, const OperatorContext& c, core::Span
     });
 }
 
+// The entries of matrix(); a free function for nvcc's lambdas.
+void surfactantEntries(core::Device d, int64_t n, const PairView pv, const float* area, const double* c0,
+                       const double* k, const Vec3d* b, double* values, double* diagonal) {
+    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+        double offSum = 0.0;
+        for (uint64_t kk = pv.offsets[i]; kk < pv.offsets[i + 1]; ++kk) {
+            const Vec3f gw = pv.gradW[kk];
+            const double a = (b[i].x * gw.x + b[i].y * gw.y + b[i].z * gw.z) * static_cast<double>(area[pv.source[kk]]) +
+                             k[i] * static_cast<double>(pv.lapWeight[kk]);
+            values[kk] = a;
+            offSum += a;
+        }
+        diagonal[i] = c0[i] - offSum;
+    });
+}
+
 }  // namespace detail
 
 SurfactantSystem::SurfactantSystem(core::Device d, const OperatorContext& c,
@@ -126,6 +142,24 @@ core::Buffer<double> SurfactantSystem::rhs(core::Span<const Vec3f> velocity,
                dt / rho * divergenceAt<double>(c, i, fd[i], fd);
     });
     return out;
+}
+
+SparseMatrix SurfactantSystem::matrix() const {
+    if (mParams.laplacian != SurfactantLaplacian::Pair)
+        throw Error("surfactant system: an explicit matrix needs the pair Laplacian");
+    const int64_t n = mC.targetCount, nnz = mPairs.pairCount();
+    const PairView pv = mPairs.view();
+    SparseMatrix a;
+    a.rows = n;
+    a.offsets = core::Buffer<uint64_t>(mDevice, n + 1);
+    a.columns = core::Buffer<uint32_t>(mDevice, nnz);
+    a.values = core::Buffer<double>(mDevice, nnz);
+    a.diagonal = core::Buffer<double>(mDevice, n);
+    core::deviceCopy(a.offsets.data(), mDevice, pv.offsets, mDevice, sizeof(uint64_t) * static_cast<size_t>(n + 1));
+    if (nnz) core::deviceCopy(a.columns.data(), mDevice, pv.source, mDevice, sizeof(uint32_t) * static_cast<size_t>(nnz));
+    detail::surfactantEntries(mDevice, n, pv, mC.source.area, mC0.data(), mK.data(), mB.data(), a.values.data(),
+                              a.diagonal.data());
+    return a;
 }
 
 KrylovResult SurfactantSystem::solve(const core::Buffer<double>& rhs, core::Buffer<double>& gamma,

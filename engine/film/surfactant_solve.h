@@ -23,6 +23,7 @@
 #include "core/vec.h"
 #include "film/film_params.h"
 #include "film/krylov.h"
+#include "film/multigrid.h"
 #include "film/operators.h"
 #include "film/pair_table.h"
 
@@ -54,6 +55,11 @@ public:
 
     KrylovResult solve(const core::Buffer<double>& rhs, core::Buffer<double>& gamma,
                        const KrylovOptions& options) const;
+
+    // A's explicit entries, as apply() computes them: row i's off-diagonal entry for cached
+    // pair k (source b) is b_i . grad W(i,b) a_b + k_i w_k, the diagonal c0_i minus their sum.
+    // The pair Laplacian only (the composed one couples second neighbours).
+    SparseMatrix matrix() const;
 
     int64_t size() const { return mC.targetCount; }
     const core::Buffer<double>& c0() const { return mC0; }

@@ -50,9 +50,9 @@ void toDouble(core::Device d, int64_t n, const float* in, double* out) {
     core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) { out[i] = in[i]; });
 }
 
-double maxDefiniteness(core::Device d, const OperatorContext c, const double* invEta, const double* T,
-                       const float* gammaStar, double k1) {
-    return core::Reduce(
+void maxDefiniteness(core::Device d, const OperatorContext c, const double* invEta, const double* T,
+                     const float* gammaStar, double k1, double* out) {
+    core::ReduceInto(
         d, c.targetCount, 0.0,
         RIME_XPU_LAMBDA(int64_t i)->double {
             const Vec3d gi = gradientAt<double>(c, i, invEta[i], invEta);
@@ -61,7 +61,7 @@ double maxDefiniteness(core::Device d, const OperatorContext c, const double* in
             const double x = (dot(gi, gt) + invEta[i] * lapT) * k1 * gammaStar[i];
             return x > 0.0 ? x : 0.0;
         },
-        RIME_XPU_LAMBDA(double a, double b)->double { return a > b ? a : b; });
+        RIME_XPU_LAMBDA(double a, double b)->double { return a > b ? a : b; }, out);
 }
 
 void invert(core::Device d, int64_t n, const float* in, double* out) {
@@ -93,7 +93,18 @@ KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const Tang
     KrylovOptions opt;
     opt.tolerance = p.solverTolerance;
     opt.maxIterations = p.solverMaxIterations;
-    const KrylovResult r = system.solve(rhs, gamma, opt);
+    KrylovResult r;
+    if (p.surfactantPreconditioner == SurfactantPreconditioner::Multigrid &&
+        p.surfactantLaplacian == SurfactantLaplacian::Pair && n >= p.multigridMinRows) {
+        // The assembled matrix serves the products too: 12 bytes a pair against the
+        // matrix-free product's 24 and its two sums.
+        const AggregationMultigrid multigrid(d, system.matrix(), MultigridOptions{});
+        const SparseOperator a(d, multigrid.fineMatrix());
+        opt.preconditioner = &multigrid;
+        r = solveLinear(d, a, rhs, gamma, opt);
+    } else {
+        r = system.solve(rhs, gamma, opt);
+    }
     core::Buffer<double> T(d, n);
     tangential_kernels::toDouble(d, n, f.temperature.data(), T.data());
     tangential_kernels::marangoniUpdate(d, c, gamma.data(), T.data(), f.gammaStar.data(), f.thickness.data(),
@@ -101,14 +112,23 @@ KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const Tang
     return r;
 }
 
-double definitenessRate(core::Device d, const OperatorContext& c, const TangentialFields& f,
-                        const FilmParams& p) {
+void definitenessRateInto(core::Device d, const OperatorContext& c, const TangentialFields& f,
+                          const FilmParams& p, double* out) {
     const int64_t n = c.targetCount;
     core::Buffer<double> invEta(d, n), T(d, n);
     tangential_kernels::invert(d, n, f.thickness.data(), invEta.data());
     tangential_kernels::toDouble(d, n, f.temperature.data(), T.data());
-    return tangential_kernels::maxDefiniteness(d, c, invEta.data(), T.data(), f.gammaStar.data(),
-                                               p.marangoniStiffness());
+    tangential_kernels::maxDefiniteness(d, c, invEta.data(), T.data(), f.gammaStar.data(), p.marangoniStiffness(),
+                                        out);
+}
+
+double definitenessRate(core::Device d, const OperatorContext& c, const TangentialFields& f,
+                        const FilmParams& p) {
+    core::Buffer<double> out(d, 1);
+    definitenessRateInto(d, c, f, p, out.data());
+    double host = 0.0;
+    core::deviceCopy(&host, core::Device::Cpu, out.data(), d, sizeof(host));
+    return host;
 }
 
 }  // namespace rime::film

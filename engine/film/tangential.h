@@ -44,5 +44,8 @@ KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const Tang
 // docs/film.md) while dt^2 times this is below 1. 0 when T is uniform.
 double definitenessRate(core::Device d, const OperatorContext& c, const TangentialFields& f,
                         const FilmParams& p);
+// The same, left on the device at *out (no wait).
+void definitenessRateInto(core::Device d, const OperatorContext& c, const TangentialFields& f,
+                          const FilmParams& p, double* out);
 
 }  // namespace rime::film

@@ -925,6 +925,7 @@ TEST_P(FilmSolverStepStudy, DISABLED_WhatBoundsTheSubstep) {
     if (std::getenv("RIME_STUDY_ADJOINT_LAPLACIAN"))
         s.params.surfactantLaplacian = SurfactantLaplacian::AdjointOfGradient;
     if (std::getenv("RIME_STUDY_AFFINE_TRACE")) s.params.thicknessDivergence = ThicknessDivergence::AffineTrace;
+    if (std::getenv("RIME_STUDY_NO_PRECONDITIONER")) s.params.surfactantPreconditioner = SurfactantPreconditioner::None;
     FilmSolver f(GetParam(), s);
     if (std::getenv("RIME_STUDY_QUIET")) {
         for (int frame = 1; frame <= frames; ++frame) {

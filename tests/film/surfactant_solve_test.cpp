@@ -9,11 +9,14 @@
 //  - bit-identical iterates for 1 and 2 CPU threads.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "core/parallel.h"
+#include "film/spatial_order.h"
 #include "film/surfactant_solve.h"
 #include "film_test_util.h"
 #include "support/devices.h"
@@ -48,14 +51,26 @@ SurfactantParams params(const Config& s) {
     return p;
 }
 
+SurfaceFixture sphere(Device d, int64_t count, bool morton) {
+    if (!morton) return makeSphere(SetKind::E, d, count, static_cast<float>(kR), 4.0f);
+    SurfaceFixture f(SetKind::E, d);
+    const float spacing = rime::film::testing::sphereSpacing(count, static_cast<float>(kR));
+    sampleFibonacciSphere(f.set, count, static_cast<float>(kR));
+    sortAlongMortonCurve(f.set, spacing);
+    f.finish(4.0f * spacing);
+    return f;
+}
+
 struct Problem {
     SurfaceFixture e;
     std::vector<Vec3f> P;
     std::vector<float> gammaStar, eta, T;
     std::vector<double> exact, analyticRhs;
     SurfactantParams sp;
-    Problem(Device d, const Config& setup)
-        : e(makeSphere(SetKind::E, d, 1200, static_cast<float>(kR), 4.0f)), sp(params(setup)) {
+    // `count` E points, in sampling order or (`morton`) along the Morton curve as the film
+    // solver stores them (what the multigrid's aggregates need).
+    Problem(Device d, const Config& setup, int64_t count = 1200, bool morton = false)
+        : e(sphere(d, count, morton)), sp(params(setup)) {
         P = e.set.buffer<Attr::Position>().toHost();
         const Vec3d tau = setup.gradT;
         const double kappa = sp.kappa();
@@ -230,6 +245,88 @@ TEST_P(FilmSurfactantTest, CachedProductMatchesTheUncachedOperators) {
     }
 }
 
+// The explicit matrix (SurfactantSystem::matrix, which the multigrid coarsens) against the
+// matrix-free product it stands for: A e_j column by column would be slow, so A x for the
+// exact solution and for a rough field.
+TEST_P(FilmSurfactantTest, ExplicitMatrixMatchesTheProduct) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    const Device d = GetParam();
+    Problem pb(d, kPhysical);
+    Buffer<float> gs, et, tt;
+    const SurfactantSystem sys = pb.system(d, gs, et, tt);
+    const SparseMatrix a = sys.matrix();
+    std::vector<double> rough(pb.exact.size());
+    for (size_t i = 0; i < rough.size(); ++i) rough[i] = kG0 * (1.0 + 0.5 * std::sin(7.0 * i));
+    for (const std::vector<double>* field : {&pb.exact, &rough}) {
+        Buffer<double> x = Buffer<double>::fromHost(d, *field), y0(d, sys.size()), y1(d, sys.size());
+        sys.apply(x, y0);
+        multiply(d, a, x.data(), y1.data());
+        const auto e0 = y0.toHost(), e1 = y1.toHost();
+        double num = 0, den = 0;
+        for (size_t i = 0; i < e0.size(); ++i) {
+            num += (e1[i] - e0[i]) * (e1[i] - e0[i]);
+            den += e0[i] * e0[i];
+        }
+        std::printf("  explicit matrix against the product: relative L2 %.2e\n", std::sqrt(num / den));
+        EXPECT_LE(std::sqrt(num / den), 1e-12);  // the same terms, summed in another order
+    }
+}
+
+// eq. (9) at MELP's amplification (the stiff case: hundreds of unpreconditioned iterations)
+// on spheres of 1 200 and 12 000 E points, with and without the multigrid preconditioner:
+// both meet the tolerance and give the same solution; the multigrid's iterations are fewer
+// and grow far less with resolution (unpreconditioned they grow as 1/h, ~3x per 10x points).
+// One solve of the discrete manufactured problem at MELP's amplification: iterations, and
+// whether it met 1e-10 with the error of an unpreconditioned solve.
+struct StiffSolve {
+    int iterations = 0;
+    bool converged = false;
+    double error = 0.0, milliseconds = 0.0;
+};
+
+StiffSolve stiffSolve(Device d, Problem& pb, const SurfactantSystem& sys, const LinearOperator* preconditioner) {
+    Buffer<double> exact = Buffer<double>::fromHost(d, pb.exact), rhs(d, sys.size());
+    sys.apply(exact, rhs);
+    std::vector<double> guess(pb.gammaStar.begin(), pb.gammaStar.end());
+    Buffer<double> x = Buffer<double>::fromHost(d, guess);
+    KrylovOptions opt;
+    opt.tolerance = 1e-10;
+    opt.maxIterations = 4000;
+    opt.preconditioner = preconditioner;
+    const auto t0 = std::chrono::steady_clock::now();
+    const KrylovResult r = sys.solve(rhs, x, opt);
+    StiffSolve out;
+    out.milliseconds = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.iterations = r.iterations;
+    out.converged = r.converged;
+    out.error = variationError(x.toHost(), pb.exact);
+    return out;
+}
+
+TEST_P(FilmSurfactantTest, MultigridPreconditionerIsResolutionRobust) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    const Device d = GetParam();
+    int iterations[2][2] = {};
+    const int64_t counts[2] = {1200, 12000};
+    for (int c = 0; c < 2; ++c) {
+        Problem pb(d, kMelpUniformT, counts[c], true);
+        Buffer<float> gs, et, tt;
+        const SurfactantSystem sys = pb.system(d, gs, et, tt);
+        const AggregationMultigrid mg(d, sys.matrix(), MultigridOptions{});
+        for (int pre = 0; pre < 2; ++pre) {
+            const StiffSolve r = stiffSolve(d, pb, sys, pre ? &mg : nullptr);
+            iterations[c][pre] = r.iterations;
+            std::printf("  %6lld E, %s: %4d iterations, error %.2e (levels %d)\n", static_cast<long long>(counts[c]),
+                        pre ? "multigrid" : "none     ", r.iterations, r.error, mg.levelCount());
+            EXPECT_TRUE(r.converged);
+            EXPECT_LE(r.error, 1e-6);
+        }
+    }
+    EXPECT_LT(iterations[0][1] * 2, iterations[0][0]);
+    EXPECT_LT(iterations[1][1] * 4, iterations[1][0]);
+    EXPECT_LT(iterations[1][1], 2 * iterations[0][1]);
+}
+
 RIME_INSTANTIATE_DEVICES(FilmSurfactantTest);
 
 // The table of docs/film.md: BiCGSTAB on the continuous manufactured problem
@@ -260,6 +357,47 @@ TEST(FilmSurfactantStudy, DISABLED_AmplificationTable) {
                         method == KrylovMethod::Gmres ? "GMRES(50)" : "BiCGSTAB ", scale, 2.0 * kR * tau.z, r.iterations, r.residual, variationError(x.toHost(), pb.exact),
                         positive, c0.size());
         }
+}
+
+// The multigrid's options on the stiff problem at 12 000 and 120 000 E (the film's E at 200k
+// and 2M L): iterations and CPU time per solve (docs/film-dynamics.md, "Preconditioning
+// eq. (9)"). Slow; run with --gtest_also_run_disabled_tests.
+TEST(FilmSurfactantStudy, DISABLED_MultigridOptions) {
+    struct Variant {
+        const char* name;
+        MultigridOptions options;
+    };
+    std::vector<Variant> variants;
+    auto add = [&](const char* name, int sweeps, double scale, double omega, bool w, int bits) {
+        MultigridOptions o;
+        o.smoothingSweeps = sweeps;
+        o.correctionScale = scale;
+        o.damping = omega;
+        o.wCycle = w;
+        o.aggregateBits = bits;
+        variants.push_back({name, o});
+    };
+    add("V(1,1), omega 0.7", 1, 1.0, 0.7, false, 3);
+    add("V(2,2), omega 0.7", 2, 1.0, 0.7, false, 3);
+    add("V(1,1) x1.6", 1, 1.6, 0.7, false, 3);
+    add("W(1,1) x1.5", 1, 1.5, 0.7, true, 3);
+    add("V(2,2) x1.6, omega 0.85 (default)", 2, 1.6, 0.85, false, 3);
+    add("V(2,2) x1.6, omega 0.85, aggregates of 4", 2, 1.6, 0.85, false, 2);
+    add("V(3,3) x1.7, omega 0.85", 3, 1.7, 0.85, false, 3);
+    for (int64_t count : {12000, 120000}) {
+        Problem pb(Device::Cpu, kMelpUniformT, count, true);
+        Buffer<float> gs, et, tt;
+        const SurfactantSystem sys = pb.system(Device::Cpu, gs, et, tt);
+        const StiffSolve none = stiffSolve(Device::Cpu, pb, sys, nullptr);
+        std::printf("  %6lld E, none: %4d iterations, %.0f ms\n", static_cast<long long>(count), none.iterations,
+                    none.milliseconds);
+        for (const Variant& v : variants) {
+            const AggregationMultigrid mg(Device::Cpu, sys.matrix(), v.options);
+            const StiffSolve r = stiffSolve(Device::Cpu, pb, sys, &mg);
+            std::printf("  %6lld E, %s: %4d iterations, %.0f ms, converged %d\n", static_cast<long long>(count),
+                        v.name, r.iterations, r.milliseconds, r.converged);
+        }
+    }
 }
 
 TEST(FilmSurfactantDeterminism, BitIdenticalForOneAndTwoThreads) {

@@ -12,6 +12,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "../device.h"
 #include "../error.h"
 #include "primitives_cuda.h"
 
@@ -52,6 +53,7 @@ inline unsigned gridFor(int64_t blocks) {
 template <typename F>
 void launch(int64_t n, F f) {
     forKernel<<<gridFor((n + kThreads - 1) / kThreads), kThreads>>>(n, f);
+    ::rime::core::detail::countLaunch();
     RIME_CUDA_CHECK(cudaGetLastError());
     RIME_CUDA_DEBUG_SYNC();
 }
@@ -95,6 +97,7 @@ template <typename T, typename F, typename Op>
 void launchPartials(int64_t n, int64_t blocks, T identity, F f, Op op, T* partial) {
     if (blocks == 0) return;
     reduceKernel<kReduceElems><<<static_cast<unsigned>(blocks), kThreads>>>(n, identity, f, op, partial);
+    ::rime::core::detail::countLaunch();
     RIME_CUDA_CHECK(cudaGetLastError());
 }
 
@@ -108,6 +111,7 @@ T reduce(int64_t n, T identity, F f, Op op) {
         T* partial = static_cast<T*>(scratch.data());
         launchPartials(n, blocks, identity, f, op, partial);
         // Synchronous: also reports a fault inside the kernel.
+        ::rime::core::detail::countHostWait();
         RIME_CUDA_CHECK(cudaMemcpy(host.data(), partial, sizeof(T) * host.size(),
                                    cudaMemcpyDeviceToHost));
     }
@@ -164,6 +168,7 @@ void rowFold(int64_t n, const uint64_t* offsets, T identity, Term term, Op op, F
     const int64_t threads = n * kRowLanes;
     rowFoldKernel<<<gridFor((threads + kThreads - 1) / kThreads), kThreads>>>(n, offsets, identity, term, op,
                                                                              finish);
+    ::rime::core::detail::countLaunch();
     RIME_CUDA_CHECK(cudaGetLastError());
     RIME_CUDA_DEBUG_SYNC();
 }
@@ -177,18 +182,73 @@ __global__ void combinePartialsKernel(const T* partial, int64_t blocks, T identi
     then(total);
 }
 
+// A partial written by another block of this kernel, read past the (non-coherent) L1 cache.
+template <typename T>
+__device__ inline T loadFromL2(const T* p) {
+    alignas(T) unsigned char out[sizeof(T)];
+    if constexpr (sizeof(T) % sizeof(unsigned) == 0 && alignof(T) >= alignof(unsigned)) {
+        const unsigned* src = reinterpret_cast<const unsigned*>(p);
+        unsigned* dst = reinterpret_cast<unsigned*>(out);
+        for (size_t w = 0; w < sizeof(T) / sizeof(unsigned); ++w) dst[w] = __ldcg(src + w);
+    } else {
+        const volatile unsigned char* src = reinterpret_cast<const volatile unsigned char*>(p);
+        for (size_t b = 0; b < sizeof(T); ++b) out[b] = src[b];
+    }
+    return *reinterpret_cast<const T*>(out);
+}
+
+// reduceKernel, then the last block to finish folds the partials in block order (the fold of
+// combinePartialsKernel, so the same bits) and calls then(total): one launch, no second
+// kernel waiting on the first.
+template <int BlockElems, typename T, typename F, typename Op, typename Then>
+__global__ void reduceThenKernel(int64_t n, T identity, F f, Op op, T* partial, unsigned* ticket, Then then) {
+    __shared__ alignas(T) unsigned char storage[sizeof(T) * kThreads];
+    __shared__ bool last;
+    T* shared = reinterpret_cast<T*>(storage);
+    const int64_t base = static_cast<int64_t>(blockIdx.x) * BlockElems;
+    T acc = identity;
+    for (int k = threadIdx.x; k < BlockElems; k += kThreads) {
+        const int64_t i = base + k;
+        if (i < n) acc = op(acc, f(i));
+    }
+    new (&shared[threadIdx.x]) T(acc);
+    __syncthreads();
+    for (int stride = kThreads / 2; stride > 0; stride /= 2) {
+        if (threadIdx.x < stride)
+            shared[threadIdx.x] = op(shared[threadIdx.x], shared[threadIdx.x + stride]);
+        __syncthreads();
+    }
+    if (threadIdx.x == 0) {
+        partial[blockIdx.x] = shared[0];
+        __threadfence();  // the partial is visible to every block before the ticket counts it
+        last = atomicAdd(ticket, 1u) == gridDim.x - 1;
+    }
+    __syncthreads();
+    if (!last || threadIdx.x != 0) return;
+    __threadfence();
+    T total = identity;
+    for (unsigned b = 0; b < gridDim.x; ++b) total = op(total, loadFromL2(partial + b));
+    *ticket = 0;  // for the next reduction (kernels on the one stream do not overlap)
+    then(total);
+}
+
 // reduce() with the total handed to then() on the device and no wait: the host goes on
 // queueing work that reads what then() stored (a Krylov solve's scalars). The scratch
-// partials stay valid because every later lease's kernels run after combinePartialsKernel on
-// the one (legacy default) stream.
+// partials stay valid because every later lease's kernels run after this one on the one
+// (legacy default) stream.
 template <typename T, typename F, typename Op, typename Then>
 void reduceThen(int64_t n, T identity, F f, Op op, Then then) {
     static_assert(std::is_trivially_copyable_v<T>, "reduceThen passes T by value");
     const int64_t blocks = reduceBlocks(n, "ReduceThen");
-    ScratchLease scratch(sizeof(T) * static_cast<size_t>(blocks > 0 ? blocks : 1));
-    T* partial = static_cast<T*>(scratch.data());
-    launchPartials(n, blocks, identity, f, op, partial);
-    combinePartialsKernel<<<1, 1>>>(partial, blocks, identity, op, then);
+    if (blocks == 0) {
+        combinePartialsKernel<<<1, 1>>>(static_cast<const T*>(nullptr), 0, identity, op, then);
+    } else {
+        ScratchLease scratch(sizeof(T) * static_cast<size_t>(blocks));
+        T* partial = static_cast<T*>(scratch.data());
+        reduceThenKernel<kReduceElems><<<static_cast<unsigned>(blocks), kThreads>>>(n, identity, f, op, partial,
+                                                                                   reductionTicket(), then);
+    }
+    ::rime::core::detail::countLaunch();
     RIME_CUDA_CHECK(cudaGetLastError());
     RIME_CUDA_DEBUG_SYNC();
 }

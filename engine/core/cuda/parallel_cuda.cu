@@ -59,11 +59,13 @@ T cubExclusiveScan(const T* in, T* out, int64_t n) {
     T* last = at<T>(scratch, lastAt);
     // Saved before the scan: with in == out it overwrites the last input.
     RIME_CUDA_CHECK(cudaMemcpyAsync(last, in + n - 1, sizeof(T), cudaMemcpyDeviceToDevice));
+    ::rime::core::detail::countLaunch();
     RIME_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(at<void>(scratch, tempAt), tempBytes, in, out,
                                                   n));
     RIME_CUDA_CHECK(
         cudaMemcpyAsync(last + 1, out + n - 1, sizeof(T), cudaMemcpyDeviceToDevice));
     T host[2];
+    ::rime::core::detail::countHostWait();
     RIME_CUDA_CHECK(cudaMemcpy(host, last, sizeof(host), cudaMemcpyDeviceToHost));
     return static_cast<T>(host[0] + host[1]);
 }
@@ -156,12 +158,16 @@ T blockedExclusiveScan(const T* in, T* out, int64_t n) {
     T* total = at<T>(scratch, totalAt);
     const unsigned grid = static_cast<unsigned>(slices);
     sliceSumKernel<<<grid, kStageThreads>>>(in, n, sums);
+    ::rime::core::detail::countLaunch();
     RIME_CUDA_CHECK(cudaGetLastError());
     scanSliceSumsKernel<<<1, kStageThreads>>>(sums, slices, total);
+    ::rime::core::detail::countLaunch();
     RIME_CUDA_CHECK(cudaGetLastError());
     sliceScanKernel<<<grid, kStageThreads>>>(in, out, n, sums);
+    ::rime::core::detail::countLaunch();
     RIME_CUDA_CHECK(cudaGetLastError());
     T host = T(0);
+    ::rime::core::detail::countHostWait();
     RIME_CUDA_CHECK(cudaMemcpy(&host, total, sizeof(T), cudaMemcpyDeviceToHost));
     return host;
 }
@@ -190,6 +196,7 @@ void cubSortByKey(K* keys, uint32_t* values, int64_t n, int keyBits) {
     ScratchLease scratch(layout.bytes());
     k = cub::DoubleBuffer<K>(keys, at<K>(scratch, keysAt));
     v = cub::DoubleBuffer<uint32_t>(values, at<uint32_t>(scratch, valuesAt));
+    ::rime::core::detail::countLaunch();
     RIME_CUDA_CHECK(cub::DeviceRadixSort::SortPairs(at<void>(scratch, tempAt), tempBytes, k, v,
                                                     n, 0, keyBits));
     // An odd number of passes leaves the result in the scratch halves.
@@ -227,6 +234,16 @@ ScratchLease::ScratchLease(std::size_t bytes) {
         throw;
     }
     mPtr = gScratch;
+}
+
+unsigned* reductionTicket() {
+    static unsigned* ticket = [] {
+        unsigned* t = nullptr;
+        RIME_CUDA_CHECK(cudaMalloc(&t, sizeof(unsigned)));
+        RIME_CUDA_CHECK(cudaMemset(t, 0, sizeof(unsigned)));
+        return t;
+    }();
+    return ticket;
 }
 
 // The scratch itself is never freed: the process's exit releases it, and a

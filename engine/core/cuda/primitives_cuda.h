@@ -22,6 +22,10 @@ double exclusiveScan(const double* in, double* out, int64_t n);
 void sortByKey(uint32_t* keys, uint32_t* values, int64_t n, int keyBits);
 void sortByKey(uint64_t* keys, uint32_t* values, int64_t n, int keyBits);
 
+// A device counter, zero between kernels, for reductions whose last block to finish folds the
+// partials (one launch instead of two). Allocated on first use, never freed.
+unsigned* reductionTicket();
+
 // Device scratch memory shared by the primitives (CUB temporary storage,
 // partial sums, sort ping-pong buffers). It is one allocation, grown on
 // demand and never shrunk, because cudaMalloc/cudaFree per call cost tens of
