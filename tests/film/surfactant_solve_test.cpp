@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 
 #include "core/parallel.h"
 #include "film/spatial_order.h"
@@ -115,10 +116,12 @@ double variationError(const std::vector<double>& a, const std::vector<double>& b
 class FilmSurfactantTest : public ::testing::TestWithParam<Device> {};
 
 void discreteManufactured(Device d, const Config& setup, const char* label,
-                          KrylovMethod method = KrylovMethod::BiCgStab) {
-    Problem pb(d, setup);
+                          KrylovMethod method = KrylovMethod::BiCgStab, bool multigrid = false) {
+    Problem pb(d, setup, 1200, multigrid);
     Buffer<float> gs, et, tt;
     const SurfactantSystem sys = pb.system(d, gs, et, tt);
+    std::optional<AggregationMultigrid> mg;
+    if (multigrid) mg.emplace(d, sys.matrix(), MultigridOptions{});
     Buffer<double> exact = Buffer<double>::fromHost(d, pb.exact), rhs(d, sys.size());
     sys.apply(exact, rhs);
     std::vector<double> guess(pb.gammaStar.begin(), pb.gammaStar.end());
@@ -127,6 +130,7 @@ void discreteManufactured(Device d, const Config& setup, const char* label,
     opt.tolerance = 1e-10;
     opt.maxIterations = 2000;
     opt.method = method;
+    if (mg) opt.preconditioner = &*mg;
     const KrylovResult r = sys.solve(rhs, x, opt);
     const double err = variationError(x.toHost(), pb.exact);
     std::printf("  %s: %d iterations, residual %.2e, error %.2e of G's variation\n", label, r.iterations,
@@ -144,6 +148,15 @@ TEST_P(FilmSurfactantTest, DiscreteManufacturedSolutionPhysicalEos) {
 TEST_P(FilmSurfactantTest, DiscreteManufacturedSolutionGmres) {
     RIME_REQUIRE_DEVICE(GetParam());
     discreteManufactured(GetParam(), kPhysical, "GMRES(50), physical EOS, varying T", KrylovMethod::Gmres);
+}
+
+// Both Krylov methods with the multigrid on the right: the residual is still the true one.
+TEST_P(FilmSurfactantTest, DiscreteManufacturedSolutionMultigrid) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    discreteManufactured(GetParam(), kPhysical, "BiCGSTAB + multigrid, physical EOS, varying T",
+                         KrylovMethod::BiCgStab, true);
+    discreteManufactured(GetParam(), kPhysical, "GMRES(50) + multigrid, physical EOS, varying T",
+                         KrylovMethod::Gmres, true);
 }
 
 TEST_P(FilmSurfactantTest, DiscreteManufacturedSolutionMelpAmplification) {
