@@ -59,15 +59,20 @@ void BM_FilmSolverPhases(benchmark::State& state, Device d) {
                                 [&] { solver.advanceTo(solver.time() + kFrame); });
     const rime::core::CudaTraffic trafficAfter = rime::core::cudaTraffic();
     const double substeps = static_cast<double>(solver.steps() - before);
-    for (const auto& [phase, seconds] : solver.phaseTimer().totals())
-        state.counters[phase] = 1e3 * seconds / substeps;
-    state.counters["substeps"] = substeps;
-    if (d == Device::Cuda) {  // what bounds the small sizes: launches and waits, not work
-        state.counters["launches/substep"] =
-            static_cast<double>(trafficAfter.launches - trafficBefore.launches) / substeps;
-        state.counters["host waits/substep"] =
-            static_cast<double>(trafficAfter.hostWaits - trafficBefore.hostWaits) / substeps;
+    const auto& totals = solver.phaseTimer().totals();
+    const auto& traffic = solver.phaseTimer().traffic();
+    for (size_t k = 0; k < totals.size(); ++k) {
+        state.counters[totals[k].first] = 1e3 * totals[k].second / substeps;
+        // "launches/waits": per substep, where the time of the small sizes goes
+        state.counters[totals[k].first + " [launches]"] = static_cast<double>(traffic[k].launches) / substeps;
+        state.counters[totals[k].first + " [waits]"] = static_cast<double>(traffic[k].hostWaits) / substeps;
     }
+    state.counters["substeps"] = substeps;
+    // What bounds the small sizes on the GPU: launches and waits, not work.
+    state.counters["launches/substep"] =
+        static_cast<double>(trafficAfter.launches - trafficBefore.launches) / substeps;
+    state.counters["host waits/substep"] =
+        static_cast<double>(trafficAfter.hostWaits - trafficBefore.hostWaits) / substeps;
     state.counters["eq9 iterations (last)"] = solver.lastSolve().iterations;
     state.counters["capillary iterations (last)"] = solver.lastCapillarySolve().iterations;
 }

@@ -192,6 +192,7 @@ void deviceCopy(void* dst, Device dstDevice, const void* src, Device srcDevice,
                 std::size_t bytes) {
     if (bytes == 0) return;
     if (dstDevice == Device::Cpu && srcDevice == Device::Cpu) {
+        detail::countHostWait();  // where a CUDA run would wait (cudaTraffic's CPU count)
         std::memmove(dst, src, bytes);
         return;
     }

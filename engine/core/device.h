@@ -37,7 +37,9 @@ std::string describeDevice(Device d);
 
 // GPU work queued by this process so far: kernel launches (a CUB scan or sort counts as one)
 // and copies that make the host wait for the device. For the benchmarks' launch counts: the
-// small sizes are bound by these, not by the work.
+// small sizes are bound by these, not by the work. CPU runs count the same primitives (one
+// launch each; a float scan, three kernels on CUDA, counts one) and every copy to the host,
+// so the counts can be read off a CPU run too.
 struct CudaTraffic {
     uint64_t launches = 0, hostWaits = 0;
 };

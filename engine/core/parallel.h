@@ -69,10 +69,16 @@ void ParallelFor(Device device, int64_t n, F f) {
         detail::cudaLaunchUnavailable("ParallelFor");
 #endif
     }
+    detail::countLaunch();  // what CUDA would launch (core::cudaTraffic), counted on the CPU too
     detail::cpuParallelFor(n, 1024, [&](int64_t begin, int64_t end) {
         for (int64_t i = begin; i < end; ++i) f(i);
     });
 }
+
+namespace detail {
+template <typename T, typename F, typename Op>
+T cpuReduce(int64_t n, T identity, F f, Op op);
+}  // namespace detail
 
 template <typename T, typename F, typename Op>
 T Reduce(Device device, int64_t n, T identity, F f, Op op) {
@@ -84,6 +90,14 @@ T Reduce(Device device, int64_t n, T identity, F f, Op op) {
         detail::cudaLaunchUnavailable("Reduce");
 #endif
     }
+    detail::countLaunch();
+    detail::countHostWait();
+    return detail::cpuReduce(n, identity, f, op);
+}
+
+template <typename T, typename F, typename Op>
+T detail::cpuReduce(int64_t n, T identity, F f, Op op) {
+    if (n <= 0) return identity;
     const int64_t blocks = detail::blockCount(n);
     std::vector<T> partial(static_cast<size_t>(blocks), identity);
     detail::cpuParallelFor(blocks, 1, [&](int64_t b0, int64_t b1) {
@@ -113,7 +127,8 @@ void ReduceThen(Device device, int64_t n, T identity, F f, Op op, Then then) {
         detail::cudaLaunchUnavailable("ReduceThen");
 #endif
     }
-    then(Reduce(device, n, identity, f, op));
+    detail::countLaunch();
+    then(detail::cpuReduce(n, identity, f, op));
 }
 
 namespace detail {
@@ -147,6 +162,7 @@ void RowFold(Device device, int64_t n, const uint64_t* offsets, T identity, Term
         detail::cudaLaunchUnavailable("RowFold");
 #endif
     }
+    detail::countLaunch();
     detail::cpuParallelFor(n, 64, [&](int64_t begin, int64_t end) {
         for (int64_t i = begin; i < end; ++i) {
             T acc = identity;

@@ -137,6 +137,8 @@ void cpuSortByKey(K* keys, uint32_t* values, int64_t n, int keyBits) {
     T ExclusiveScan(Device device, const T* in, T* out, int64_t n) {             \
         if (device == Device::Cuda) { RIME_CUDA_OR(cuda::exclusiveScan(in, out, n), \
                                                    "ExclusiveScan"); }           \
+        detail::countLaunch();                                                   \
+        detail::countHostWait();                                                 \
         return cpuExclusiveScan(in, out, n);                                     \
     }
 RIME_DEFINE_SCAN(int32_t)
@@ -151,6 +153,7 @@ void SortByKey(Device device, uint32_t* keys, uint32_t* values, int64_t n, int k
     if (device == Device::Cuda) {
         RIME_CUDA_OR(cuda::sortByKey(keys, values, n, keyBits), "SortByKey");
     }
+    detail::countLaunch();
     cpuSortByKey(keys, values, n, keyBits);
 }
 
@@ -158,6 +161,7 @@ void SortByKey(Device device, uint64_t* keys, uint32_t* values, int64_t n, int k
     if (device == Device::Cuda) {
         RIME_CUDA_OR(cuda::sortByKey(keys, values, n, keyBits), "SortByKey");
     }
+    detail::countLaunch();
     cpuSortByKey(keys, values, n, keyBits);
 }
 

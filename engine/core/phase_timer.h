@@ -27,13 +27,20 @@ public:
     void mark(const char* phase);
     // (phase, total seconds) in the order the phases were first marked.
     const std::vector<std::pair<std::string, double>>& totals() const { return mTotals; }
-    void clear() { mTotals.clear(); }
+    // The launches and host waits (cudaTraffic) charged to each phase, in totals()' order.
+    const std::vector<CudaTraffic>& traffic() const { return mTraffic; }
+    void clear() {
+        mTotals.clear();
+        mTraffic.clear();
+    }
 
 private:
     Device mDevice;
     bool mEnabled = false;
     std::chrono::steady_clock::time_point mLast{};
     std::vector<std::pair<std::string, double>> mTotals;
+    std::vector<CudaTraffic> mTraffic;
+    CudaTraffic mLastTraffic{};
 };
 
 }  // namespace rime::core

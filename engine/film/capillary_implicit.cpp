@@ -45,7 +45,7 @@ private:
 KrylovResult implicitCapillary(core::Device d, const NormalFields& f, const Neighborhood& self,
                                core::Span<const float> jacobian, core::Span<const float> invMass,
                                core::Span<const uint8_t> pinned, const FilmParams& p, double dt,
-                               core::Span<const float> vStart, core::Span<float> vn) {
+                               core::Span<const float> vStart, core::Span<float> vn, int expectedIterations) {
     const int64_t n = vn.size();
     if (self.targetCount() != n || jacobian.size() != self.pairCount() || invMass.size() != n ||
         vStart.size() != n || f.temperature.size() != n || f.concentration.size() != n)
@@ -82,6 +82,7 @@ KrylovResult implicitCapillary(core::Device d, const NormalFields& f, const Neig
     KrylovOptions options;
     options.tolerance = p.capillaryTolerance;
     options.maxIterations = p.solverMaxIterations;
+    options.expectedIterations = expectedIterations;
     const KrylovResult result = bicgstab(d, A, rhs, x, options);
     core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) { v[i] = static_cast<float>(xd[i]); });
     return result;

@@ -29,7 +29,8 @@ namespace rime::film {
 KrylovResult implicitCapillary(core::Device d, const NormalFields& f, const Neighborhood& self,
                                core::Span<const float> jacobian, core::Span<const float> invMass,
                                core::Span<const uint8_t> pinned, const FilmParams& p, double dt,
-                               core::Span<const float> vStart, core::Span<float> vn);
+                               core::Span<const float> vStart, core::Span<float> vn,
+                               int expectedIterations = 0);
 
 // (vStart + vn) / 2 into out: the normal velocity that moves the surface over the substep.
 void midpointVelocity(core::Device d, core::Span<const float> vStart, core::Span<const float> vn,

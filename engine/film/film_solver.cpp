@@ -3,6 +3,7 @@
 #include "film/film_solver.h"
 
 #include <algorithm>
+#include <cstddef>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -226,18 +227,27 @@ void maxCapillarySpeedInto(core::Device d, const ParticleSet& e, const float* co
 }
 
 // The lowest E index whose EOS surface tension is not positive (too hot or too much surfactant
-// for gamma0 - s Rbar T Gamma), or -1.
-int64_t firstNonPositiveTension(core::Device d, const ParticleSet& e, const float* conc, FilmParams p) {
+// for gamma0 - s Rbar T Gamma), or -1, left on the device at *out.
+void firstNonPositiveTensionInto(core::Device d, const ParticleSet& e, const float* conc, FilmParams p,
+                                 int64_t* out) {
     const float* T = e.data<Attr::Temperature>();
     const double sR = p.marangoniScale * p.gasConstant;
     const int64_t none = e.size();
-    const int64_t first = core::Reduce(
+    core::ReduceThen(
         d, e.size(), none,
         RIME_XPU_LAMBDA(int64_t i)->int64_t {
             return surfaceTension(p.surfaceTension0, sR, T[i], conc[i]) > 0.0 ? none : i;
         },
-        RIME_XPU_LAMBDA(int64_t a, int64_t b)->int64_t { return a < b ? a : b; });
-    return first == none ? -1 : first;
+        RIME_XPU_LAMBDA(int64_t a, int64_t b)->int64_t { return a < b ? a : b; },
+        RIME_XPU_LAMBDA(int64_t first) { *out = first == none ? -1 : first; });
+}
+
+int64_t firstNonPositiveTension(core::Device d, const ParticleSet& e, const float* conc, FilmParams p) {
+    core::Buffer<int64_t> out(d, 1);
+    firstNonPositiveTensionInto(d, e, conc, p, out.data());
+    int64_t first = -1;
+    core::deviceCopy(&first, core::Device::Cpu, out.data(), d, sizeof(first));
+    return first;
 }
 
 // Area-weighted sums of gamma and H over E.
@@ -722,7 +732,7 @@ void FilmSolver::substep(double dt) {
         mPhases.mark("capillary Jacobian");
         mLastCapillarySolve = implicitCapillary(d, nf, mESelf, mCapillaryJacobian.span(), mInvMass.span(),
                                                 pins ? mEPinned.span() : core::Span<const uint8_t>{}, mP, dt,
-                                                mVnStart.span(), mVn.span());
+                                                mVnStart.span(), mVn.span(), mLastCapillarySolve.iterations);
         mPhases.mark("capillary solve");
     } else {
         mLastCapillarySolve = KrylovResult{0, 0.0, true};
@@ -748,7 +758,8 @@ void FilmSolver::substep(double dt) {
     // 2. Tangential dynamics: eq. (9), then eq. (1).
     const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
                               mE.span<Attr::Velocity>()};
-    mLastSolve = tangentialStep(d, selfContext(mE, mESelf), tf, mP, dt, mGammaSolved, mUt.span());
+    mLastSolve = tangentialStep(d, selfContext(mE, mESelf), tf, mP, dt, mGammaSolved, mUt.span(),
+                                mLastSolve.iterations);
     if (mP.tangentialSmoothing > 0) {
         // mScratch is free until the redistribution below overwrites it.
         smoothTangentialVelocity(d, nf, mESelf, static_cast<float>(mP.tangentialSmoothing), mUt.span(),
@@ -892,18 +903,37 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
         if (mSetup.guard) {
             // L first: it is the material set, where a bad value starts (E's fields are
             // averages of L's and would name a neighbour of the culprit).
+            // Every check's scan stays on the device; one copy reads them all (one wait).
+            struct GuardScan {
+                int64_t lFault, eFault, tension;
+                double speedE, speedL;
+            };
+            core::Buffer<GuardScan> scanBuf(mDevice, 1);
+            char* base = reinterpret_cast<char*>(scanBuf.data());
+            auto slot = [&](size_t offset) { return base + offset; };
+            scanParticles(mDevice, mL.span<Attr::Position>(), mL.span<Attr::Velocity>(), mL.span<Attr::Thickness>(),
+                          mWeightSums.span(), mP, reinterpret_cast<int64_t*>(slot(offsetof(GuardScan, lFault))));
+            scanParticles(mDevice, mE.span<Attr::Position>(), mE.span<Attr::Velocity>(), mE.span<Attr::Thickness>(),
+                          {}, mP, reinterpret_cast<int64_t*>(slot(offsetof(GuardScan, eFault))));
+            film_solver_kernels::firstNonPositiveTensionInto(
+                mDevice, mE, mEConcentration.data(), mP, reinterpret_cast<int64_t*>(slot(offsetof(GuardScan, tension))));
+            film_solver_kernels::maxSpeedInto(mDevice, mE.data<Attr::Velocity>(), mE.size(),
+                                              reinterpret_cast<double*>(slot(offsetof(GuardScan, speedE))));
+            film_solver_kernels::maxSpeedInto(mDevice, mL.data<Attr::Velocity>(), mL.size(),
+                                              reinterpret_cast<double*>(slot(offsetof(GuardScan, speedL))));
+            GuardScan scan{};
+            core::deviceCopy(&scan, core::Device::Cpu, scanBuf.data(), mDevice, sizeof(scan));
             std::string failure;
-            GuardFinding f = checkParticles(mDevice, mL.span<Attr::Position>(), mL.span<Attr::Velocity>(),
-                                            mL.span<Attr::Thickness>(), mWeightSums.span(), mP);
+            GuardFinding f = describeFault(mDevice, scan.lFault, mL.span<Attr::Position>(), mL.span<Attr::Velocity>(),
+                                           mL.span<Attr::Thickness>(), mWeightSums.span());
             if (!f.ok) failure = guardMessage(f, false, dt);
             if (f.ok) {
-                f = checkParticles(mDevice, mE.span<Attr::Position>(), mE.span<Attr::Velocity>(),
-                                   mE.span<Attr::Thickness>(), {}, mP);
+                f = describeFault(mDevice, scan.eFault, mE.span<Attr::Position>(), mE.span<Attr::Velocity>(),
+                                  mE.span<Attr::Thickness>(), {});
                 if (!f.ok) failure = guardMessage(f, true, dt);
             }
             if (failure.empty()) {
-                const int64_t i = film_solver_kernels::firstNonPositiveTension(mDevice, mE,
-                                                                               mEConcentration.data(), mP);
+                const int64_t i = scan.tension;
                 if (i >= 0) {
                     GuardFinding g;
                     g.ok = false;
@@ -913,7 +943,7 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
                 }
             }
             if (failure.empty()) {
-                const double moved = maxParticleSpeed() * dt;
+                const double moved = std::max(scan.speedE, scan.speedL) * dt;
                 if (moved > kGuardDisplacement * mSpacing) {
                     std::ostringstream m;
                     m << "film: step " << mStep << " (t = " << mTime << " s, substep " << dt

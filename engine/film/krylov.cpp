@@ -50,8 +50,11 @@ namespace {
 // iteration would have returned.
 struct BiCgStabScalars {
     double rho = 0, alpha = 0, omega = 0, beta = 0, bnorm = 0, tolerance = 0, residual = 0;
+    double initialResidual = 0, trueResidual = 0;
     int32_t iterations = 0;
-    int32_t stop = 0;  // 1: residual reached (or not finite), 2: breakdown (r0.v = 0 or omega = 0)
+    // 1: residual reached (or not finite), 2: breakdown (r0.v = 0 or omega = 0), 3: b = 0
+    // (x = 0), 4: the initial guess meets the tolerance (x unchanged)
+    int32_t stop = 0;
 };
 
 // The queued kernels' cost is a few microseconds each; a check costs a round trip. On the CPU
@@ -74,31 +77,47 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
     const core::Buffer<double>& sDir = M ? sHatBuf : sBuf;
     const double* pHat = pDir.data();
     const double* sHat = sDir.data();
-    KrylovResult res;
-    const double bnorm = std::sqrt(dotProduct(d, bBuf.data(), bBuf.data(), n));
-    if (bnorm == 0.0) {
-        xBuf.zero();
-        res.converged = true;
-        return res;
-    }
-    res.residual = trueResidual(d, A, bBuf, xBuf, rBuf, tBuf, bnorm);
-    if (!(res.residual > opt.tolerance) || opt.maxIterations <= 0) {
-        res.converged = res.residual <= opt.tolerance;
-        return res;
-    }
-    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
-        r0[i] = r[i];
-        p[i] = r[i];
-    });
-    BiCgStabScalars init;
-    init.rho = dotProduct(d, r0, r, n);
-    init.bnorm = bnorm;
-    init.tolerance = opt.tolerance;
-    init.residual = res.residual;
+    const double* b = bBuf.data();
+    // The set-up on the device too (no wait): ||b||, r = b - A x, r0 = p = r, rho = r0 . r.
     core::Buffer<BiCgStabScalars> scalars(d, 1);
-    core::deviceCopy(scalars.data(), d, &init, core::Device::Cpu, sizeof(init));
     BiCgStabScalars* sc = scalars.data();
-    const int checkEvery = d == core::Device::Cpu ? 1 : kStopCheckInterval;
+    const double tolerance = opt.tolerance;
+    core::ParallelFor(d, 1, RIME_XPU_LAMBDA(int64_t) {
+        *sc = BiCgStabScalars{};
+        sc->tolerance = tolerance;
+    });
+    core::ReduceThen(
+        d, n, 0.0, RIME_XPU_LAMBDA(int64_t i) { return b[i] * b[i]; },
+        RIME_XPU_LAMBDA(double u, double w) { return u + w; },
+        RIME_XPU_LAMBDA(double bb) {
+            sc->bnorm = sqrt(bb);
+            if (sc->bnorm == 0.0) sc->stop = 3;  // x = 0 solves it
+        });
+    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+        if (sc->stop == 3) x[i] = 0.0;
+    });
+    A.apply(xBuf, tBuf);
+    core::ReduceThen(
+        d, n, 0.0,
+        RIME_XPU_LAMBDA(int64_t i) {
+            r[i] = b[i] - t[i];
+            r0[i] = r[i];
+            p[i] = r[i];
+            return r[i] * r[i];
+        },
+        RIME_XPU_LAMBDA(double u, double w) { return u + w; },
+        RIME_XPU_LAMBDA(double rr) {
+            if (sc->stop) return;
+            sc->residual = sqrt(rr) / sc->bnorm;
+            sc->initialResidual = sc->residual;
+            sc->rho = rr;  // r0 . r with r0 = r
+            if (!(sc->residual > sc->tolerance)) sc->stop = 4;  // the guess already meets it
+        });
+    // When to read `stop`: every iteration on the CPU (free); on CUDA first near the expected
+    // count, then every few (each read drains the queue; iterations queued past the stop are
+    // no-ops).
+    const bool cpu = d == core::Device::Cpu;
+    int nextCheck = cpu ? 1 : (opt.expectedIterations > 1 ? opt.expectedIterations - 1 : kStopCheckInterval);
     for (int it = 0; it < opt.maxIterations; ++it) {
         if (M) M->apply(pBuf, pHatBuf);
         A.apply(pDir, vBuf);
@@ -152,17 +171,29 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
         core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
             if (!sc->stop) p[i] = r[i] + sc->beta * (p[i] - sc->omega * v[i]);
         });
-        if ((it + 1) % checkEvery == 0 || it + 1 == opt.maxIterations) {
+        if (it + 1 == nextCheck || it + 1 == opt.maxIterations) {
             int32_t stop = 0;
             core::deviceCopy(&stop, core::Device::Cpu, &sc->stop, d, sizeof(stop));
             if (stop) break;
+            nextCheck += cpu ? 1 : (opt.expectedIterations > 1 ? 2 : kStopCheckInterval);
         }
     }
+    // The recurrence drifts from the true residual; report the true one (on the device, read
+    // with the rest in one copy).
+    A.apply(xBuf, tBuf);
+    core::ReduceThen(
+        d, n, 0.0,
+        RIME_XPU_LAMBDA(int64_t i) {
+            const double ri = b[i] - t[i];
+            return ri * ri;
+        },
+        RIME_XPU_LAMBDA(double u, double w) { return u + w; },
+        RIME_XPU_LAMBDA(double rr) { sc->trueResidual = sc->bnorm > 0.0 ? sqrt(rr) / sc->bnorm : 0.0; });
     BiCgStabScalars last;
     core::deviceCopy(&last, core::Device::Cpu, sc, d, sizeof(last));
+    KrylovResult res;
     res.iterations = last.iterations;
-    // The recurrence drifts from the true residual; report the true one.
-    res.residual = trueResidual(d, A, bBuf, xBuf, rBuf, tBuf, bnorm);
+    res.residual = last.stop == 4 ? last.initialResidual : last.trueResidual;
     res.converged = res.residual <= opt.tolerance;
     return res;
 }

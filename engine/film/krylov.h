@@ -38,6 +38,10 @@ struct KrylovOptions {
     // M ~ A^-1, applied on the right (A M u = b, x = M u): the residual the tolerance is on
     // stays the true one of A x = b. M must be linear and fixed. None: unpreconditioned.
     const LinearOperator* preconditioner = nullptr;
+    // BiCGSTAB on CUDA: the iterations a similar solve took (the last substep's), so that the
+    // host reads the stop flag near there instead of every few iterations; 0: unknown. The
+    // iterate does not depend on it.
+    int expectedIterations = 0;
 };
 
 // Solves A x = b; x holds the initial guess on entry. Stops when the

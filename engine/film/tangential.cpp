@@ -72,7 +72,7 @@ void invert(core::Device d, int64_t n, const float* in, double* out) {
 
 KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const TangentialFields& f,
                             const FilmParams& p, double dt, core::Buffer<double>& gamma,
-                            core::Span<Vec3f> uOut) {
+                            core::Span<Vec3f> uOut, int expectedIterations) {
     const int64_t n = c.targetCount;
     if (f.gammaStar.size() != n || f.thickness.size() != n || f.temperature.size() != n ||
         f.velocity.size() != n || uOut.size() != n)
@@ -93,6 +93,7 @@ KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const Tang
     KrylovOptions opt;
     opt.tolerance = p.solverTolerance;
     opt.maxIterations = p.solverMaxIterations;
+    opt.expectedIterations = expectedIterations;
     KrylovResult r;
     if (p.surfactantPreconditioner == SurfactantPreconditioner::Multigrid &&
         p.surfactantLaplacian == SurfactantLaplacian::Pair && n >= p.multigridMinRows) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/buffer.h"
 #include "core/memory.h"
 #include "core/parallel.h"
 
@@ -59,9 +60,9 @@ RIME_XPU_INLINE bool finite3(const Vec3f& v) { return v.x - v.x == 0.0f && v.y -
 
 }  // namespace
 
-GuardFinding checkParticles(core::Device d, core::Span<const Vec3f> position, core::Span<const Vec3f> velocity,
-                            core::Span<const float> thickness, core::Span<const float> weightSums,
-                            const FilmParams& p) {
+void scanParticles(core::Device d, core::Span<const Vec3f> position, core::Span<const Vec3f> velocity,
+                   core::Span<const float> thickness, core::Span<const float> weightSums, const FilmParams& p,
+                   int64_t* fault) {
     const int64_t n = position.size();
     const Vec3f* x = position.data();
     const Vec3f* v = velocity.data();
@@ -70,7 +71,7 @@ GuardFinding checkParticles(core::Device d, core::Span<const Vec3f> position, co
     const float vmax2 = static_cast<float>(p.maxSpeed * p.maxSpeed);
     const float etaLo = static_cast<float>(p.minThickness), etaHi = static_cast<float>(p.maxThickness);
     const int64_t none = std::numeric_limits<int64_t>::max();
-    const int64_t first = core::Reduce(
+    core::ReduceThen(
         d, n, none,
         RIME_XPU_LAMBDA(int64_t i)->int64_t {
             int64_t code = 0;
@@ -81,12 +82,18 @@ GuardFinding checkParticles(core::Device d, core::Span<const Vec3f> position, co
             else if (S && !(S[i] > 0.0f)) code = kOrphan;
             return code ? i * 8 + code : none;
         },
-        RIME_XPU_LAMBDA(int64_t a, int64_t b)->int64_t { return a < b ? a : b; });
+        RIME_XPU_LAMBDA(int64_t a, int64_t b)->int64_t { return a < b ? a : b; },
+        RIME_XPU_LAMBDA(int64_t first) { *fault = first == none ? -1 : first; });
+}
+
+GuardFinding describeFault(core::Device d, int64_t fault, core::Span<const Vec3f> position,
+                           core::Span<const Vec3f> velocity, core::Span<const float> thickness,
+                           core::Span<const float> weightSums) {
     GuardFinding g;
-    if (first == none) return g;
+    if (fault < 0) return g;
     g.ok = false;
-    g.index = first / 8;
-    const int64_t code = first % 8;
+    g.index = fault / 8;
+    const int64_t code = fault % 8;
     // The offending value, fetched from the device (one element each).
     auto fetch = [&](const auto* src, auto& dst) {
         core::deviceCopy(&dst, core::Device::Cpu, src + g.index, d, sizeof(dst));
@@ -96,31 +103,41 @@ GuardFinding checkParticles(core::Device d, core::Span<const Vec3f> position, co
     switch (code) {
         case kPosition:
             g.quantity = "position";
-            fetch(x, vec);
+            fetch(position.data(), vec);
             g.value = vec.x + vec.y + vec.z;
             break;
         case kVelocity:
             g.quantity = "velocity";
-            fetch(v, vec);
+            fetch(velocity.data(), vec);
             g.value = vec.x + vec.y + vec.z;
             break;
         case kSpeed:
             g.quantity = "speed";
-            fetch(v, vec);
+            fetch(velocity.data(), vec);
             g.value = length(vec);
             break;
         case kThickness:
             g.quantity = "thickness";
-            fetch(eta, f);
+            fetch(thickness.data(), f);
             g.value = f;
             break;
         default:
             g.quantity = "E neighbours";
-            fetch(S, f);
+            fetch(weightSums.data(), f);
             g.value = f;
             break;
     }
     return g;
+}
+
+GuardFinding checkParticles(core::Device d, core::Span<const Vec3f> position, core::Span<const Vec3f> velocity,
+                            core::Span<const float> thickness, core::Span<const float> weightSums,
+                            const FilmParams& p) {
+    core::Buffer<int64_t> fault(d, 1);
+    scanParticles(d, position, velocity, thickness, weightSums, p, fault.data());
+    int64_t code = -1;
+    core::deviceCopy(&code, core::Device::Cpu, fault.data(), d, sizeof(code));
+    return describeFault(d, code, position, velocity, thickness, weightSums);
 }
 
 }  // namespace rime::film

@@ -64,4 +64,14 @@ GuardFinding checkParticles(core::Device d, core::Span<const core::Vec3f> positi
                             core::Span<const core::Vec3f> velocity, core::Span<const float> thickness,
                             core::Span<const float> weightSums, const FilmParams& p);
 
+// checkParticles in two halves, so that several checks share one wait: the scan leaves a fault
+// code at *fault on the device (-1 for none) without waiting; describeFault turns a code read
+// back into the finding (fetching the offending value).
+void scanParticles(core::Device d, core::Span<const core::Vec3f> position, core::Span<const core::Vec3f> velocity,
+                   core::Span<const float> thickness, core::Span<const float> weightSums, const FilmParams& p,
+                   int64_t* fault);
+GuardFinding describeFault(core::Device d, int64_t fault, core::Span<const core::Vec3f> position,
+                           core::Span<const core::Vec3f> velocity, core::Span<const float> thickness,
+                           core::Span<const float> weightSums);
+
 }  // namespace rime::film
