@@ -15,9 +15,12 @@ struct SumD {
     RIME_XPU_INLINE double operator()(double a, double b) const { return a + b; }
 };
 
-// y = A x, or, with rhs given, y = x + omega (rhs - A x) / D (a damped Jacobi sweep).
-void rowProduct(core::Device d, const SparseMatrix& a, const double* x, const double* rhs, double omega,
-                double* y) {
+enum class RowPass { Product, Sweep, Residual };
+
+// One pass over A's rows: y = A x (Product), y = x + omega (rhs - A x) / D (Sweep: damped
+// Jacobi), or y = rhs - A x (Residual).
+void rowPass(core::Device d, const SparseMatrix& a, RowPass pass, const double* x, const double* rhs, double omega,
+             double* y) {
     const uint32_t* col = a.columns.data();
     const double* val = a.values.data();
     const double* diag = a.diagonal.data();
@@ -26,18 +29,10 @@ void rowProduct(core::Device d, const SparseMatrix& a, const double* x, const do
         RIME_XPU_LAMBDA(int64_t, uint64_t k) { return val[k] * x[col[k]]; }, SumD{},
         RIME_XPU_LAMBDA(int64_t i, double offDiagonal) {
             const double ax = diag[i] * x[i] + offDiagonal;
-            y[i] = rhs ? x[i] + omega * (rhs[i] - ax) / diag[i] : ax;
+            y[i] = pass == RowPass::Product ? ax
+                   : pass == RowPass::Sweep ? x[i] + omega * (rhs[i] - ax) / diag[i]
+                                            : rhs[i] - ax;
         });
-}
-
-void residual(core::Device d, const SparseMatrix& a, const double* x, const double* rhs, double* r) {
-    const uint32_t* col = a.columns.data();
-    const double* val = a.values.data();
-    const double* diag = a.diagonal.data();
-    core::RowFold(
-        d, a.rows, a.offsets.data(), 0.0,
-        RIME_XPU_LAMBDA(int64_t, uint64_t k) { return val[k] * x[col[k]]; }, SumD{},
-        RIME_XPU_LAMBDA(int64_t i, double offDiagonal) { r[i] = rhs[i] - (diag[i] * x[i] + offDiagonal); });
 }
 
 // x = omega rhs / D: the first sweep from x = 0.
@@ -139,7 +134,7 @@ void coarseOffsets(core::Device d, int64_t coarseRows, int64_t unique, const uin
 }  // namespace multigrid_kernels
 
 void multiply(core::Device d, const SparseMatrix& a, const double* x, double* y) {
-    multigrid_kernels::rowProduct(d, a, x, nullptr, 0.0, y);
+    multigrid_kernels::rowPass(d, a, multigrid_kernels::RowPass::Product, x, nullptr, 0.0, y);
 }
 
 void SparseOperator::apply(const core::Buffer<double>& x, core::Buffer<double>& y) const {
@@ -213,7 +208,8 @@ void AggregationMultigrid::sweeps(const Level& l, const double* rhs, double* x, 
     double* from = x;
     double* to = l.sweep.data();
     for (int s = 0; s < count; ++s) {
-        multigrid_kernels::rowProduct(mDevice, l.matrix, from, rhs, mOptions.damping, to);
+        multigrid_kernels::rowPass(mDevice, l.matrix, multigrid_kernels::RowPass::Sweep, from, rhs, mOptions.damping,
+                                   to);
         std::swap(from, to);
     }
     if (from != x)
@@ -231,7 +227,7 @@ void AggregationMultigrid::cycle(size_t level, const double* rhs, double* x) con
     if (coarsest) return;
     const Level& c = mLevels[level + 1];
     for (int pass = 0; pass < (mOptions.wCycle ? 2 : 1); ++pass) {
-        residual(mDevice, l.matrix, x, rhs, l.scratch.data());
+        rowPass(mDevice, l.matrix, RowPass::Residual, x, rhs, 0.0, l.scratch.data());
         restrictSum(mDevice, n, mOptions.aggregateBits, l.scratch.data(), c.matrix.rows, c.rhs.data());
         cycle(level + 1, c.rhs.data(), c.x.data());
         prolongAdd(mDevice, n, mOptions.aggregateBits, c.x.data(), mOptions.correctionScale, x);

@@ -115,6 +115,36 @@ double variationError(const std::vector<double>& a, const std::vector<double>& b
 
 class FilmSurfactantTest : public ::testing::TestWithParam<Device> {};
 
+// One solve of the discrete manufactured problem (rhs = A G_exact) to 1e-10 from G*.
+struct ManufacturedSolve {
+    int iterations = 0;
+    bool converged = false;
+    double residual = 0.0, error = 0.0, milliseconds = 0.0;
+};
+
+ManufacturedSolve manufacturedSolve(Device d, Problem& pb, const SurfactantSystem& sys,
+                                    const LinearOperator* preconditioner,
+                                    KrylovMethod method = KrylovMethod::BiCgStab) {
+    Buffer<double> exact = Buffer<double>::fromHost(d, pb.exact), rhs(d, sys.size());
+    sys.apply(exact, rhs);
+    std::vector<double> guess(pb.gammaStar.begin(), pb.gammaStar.end());
+    Buffer<double> x = Buffer<double>::fromHost(d, guess);
+    KrylovOptions opt;
+    opt.tolerance = 1e-10;
+    opt.maxIterations = 4000;
+    opt.method = method;
+    opt.preconditioner = preconditioner;
+    const auto t0 = std::chrono::steady_clock::now();
+    const KrylovResult r = sys.solve(rhs, x, opt);
+    ManufacturedSolve out;
+    out.milliseconds = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.iterations = r.iterations;
+    out.converged = r.converged;
+    out.residual = r.residual;
+    out.error = variationError(x.toHost(), pb.exact);
+    return out;
+}
+
 void discreteManufactured(Device d, const Config& setup, const char* label,
                           KrylovMethod method = KrylovMethod::BiCgStab, bool multigrid = false) {
     Problem pb(d, setup, 1200, multigrid);
@@ -122,22 +152,12 @@ void discreteManufactured(Device d, const Config& setup, const char* label,
     const SurfactantSystem sys = pb.system(d, gs, et, tt);
     std::optional<AggregationMultigrid> mg;
     if (multigrid) mg.emplace(d, sys.matrix(), MultigridOptions{});
-    Buffer<double> exact = Buffer<double>::fromHost(d, pb.exact), rhs(d, sys.size());
-    sys.apply(exact, rhs);
-    std::vector<double> guess(pb.gammaStar.begin(), pb.gammaStar.end());
-    Buffer<double> x = Buffer<double>::fromHost(d, guess);
-    KrylovOptions opt;
-    opt.tolerance = 1e-10;
-    opt.maxIterations = 2000;
-    opt.method = method;
-    if (mg) opt.preconditioner = &*mg;
-    const KrylovResult r = sys.solve(rhs, x, opt);
-    const double err = variationError(x.toHost(), pb.exact);
+    const ManufacturedSolve r = manufacturedSolve(d, pb, sys, mg ? &*mg : nullptr, method);
     std::printf("  %s: %d iterations, residual %.2e, error %.2e of G's variation\n", label, r.iterations,
-                r.residual, err);
+                r.residual, r.error);
     EXPECT_TRUE(r.converged);
     EXPECT_LE(r.residual, 1e-10);
-    EXPECT_LE(err, 1e-6);
+    EXPECT_LE(r.error, 1e-6);
 }
 
 TEST_P(FilmSurfactantTest, DiscreteManufacturedSolutionPhysicalEos) {
@@ -289,33 +309,6 @@ TEST_P(FilmSurfactantTest, ExplicitMatrixMatchesTheProduct) {
 // on spheres of 1 200 and 12 000 E points, with and without the multigrid preconditioner:
 // both meet the tolerance and give the same solution; the multigrid's iterations are fewer
 // and grow far less with resolution (unpreconditioned they grow as 1/h, ~3x per 10x points).
-// One solve of the discrete manufactured problem at MELP's amplification: iterations, and
-// whether it met 1e-10 with the error of an unpreconditioned solve.
-struct StiffSolve {
-    int iterations = 0;
-    bool converged = false;
-    double error = 0.0, milliseconds = 0.0;
-};
-
-StiffSolve stiffSolve(Device d, Problem& pb, const SurfactantSystem& sys, const LinearOperator* preconditioner) {
-    Buffer<double> exact = Buffer<double>::fromHost(d, pb.exact), rhs(d, sys.size());
-    sys.apply(exact, rhs);
-    std::vector<double> guess(pb.gammaStar.begin(), pb.gammaStar.end());
-    Buffer<double> x = Buffer<double>::fromHost(d, guess);
-    KrylovOptions opt;
-    opt.tolerance = 1e-10;
-    opt.maxIterations = 4000;
-    opt.preconditioner = preconditioner;
-    const auto t0 = std::chrono::steady_clock::now();
-    const KrylovResult r = sys.solve(rhs, x, opt);
-    StiffSolve out;
-    out.milliseconds = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    out.iterations = r.iterations;
-    out.converged = r.converged;
-    out.error = variationError(x.toHost(), pb.exact);
-    return out;
-}
-
 TEST_P(FilmSurfactantTest, MultigridPreconditionerIsResolutionRobust) {
     RIME_REQUIRE_DEVICE(GetParam());
     const Device d = GetParam();
@@ -327,7 +320,7 @@ TEST_P(FilmSurfactantTest, MultigridPreconditionerIsResolutionRobust) {
         const SurfactantSystem sys = pb.system(d, gs, et, tt);
         const AggregationMultigrid mg(d, sys.matrix(), MultigridOptions{});
         for (int pre = 0; pre < 2; ++pre) {
-            const StiffSolve r = stiffSolve(d, pb, sys, pre ? &mg : nullptr);
+            const ManufacturedSolve r = manufacturedSolve(d, pb, sys, pre ? &mg : nullptr);
             iterations[c][pre] = r.iterations;
             std::printf("  %6lld E, %s: %4d iterations, error %.2e (levels %d)\n", static_cast<long long>(counts[c]),
                         pre ? "multigrid" : "none     ", r.iterations, r.error, mg.levelCount());
@@ -401,12 +394,12 @@ TEST(FilmSurfactantStudy, DISABLED_MultigridOptions) {
         Problem pb(Device::Cpu, kMelpUniformT, count, true);
         Buffer<float> gs, et, tt;
         const SurfactantSystem sys = pb.system(Device::Cpu, gs, et, tt);
-        const StiffSolve none = stiffSolve(Device::Cpu, pb, sys, nullptr);
+        const ManufacturedSolve none = manufacturedSolve(Device::Cpu, pb, sys, nullptr);
         std::printf("  %6lld E, none: %4d iterations, %.0f ms\n", static_cast<long long>(count), none.iterations,
                     none.milliseconds);
         for (const Variant& v : variants) {
             const AggregationMultigrid mg(Device::Cpu, sys.matrix(), v.options);
-            const StiffSolve r = stiffSolve(Device::Cpu, pb, sys, &mg);
+            const ManufacturedSolve r = manufacturedSolve(Device::Cpu, pb, sys, &mg);
             std::printf("  %6lld E, %s: %4d iterations, %.0f ms, converged %d\n", static_cast<long long>(count),
                         v.name, r.iterations, r.milliseconds, r.converged);
         }

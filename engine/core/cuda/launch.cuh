@@ -62,12 +62,9 @@ void launch(int64_t n, F f) {
 // as the CPU backend); each thread folds a strided subsequence, then a fixed
 // shared-memory tree combines the threads. The order depends only on n, so
 // the result is the same on every run (but is not the CPU's serial order).
+// The block's fold of its slice, in shared[0] for every thread of the block on return.
 template <int BlockElems, typename T, typename F, typename Op>
-__global__ void reduceKernel(int64_t n, T identity, F f, Op op, T* partial) {
-    // Raw storage: a __shared__ T would need T to have a trivial default
-    // constructor, which user structs with member initialisers lack.
-    __shared__ alignas(T) unsigned char storage[sizeof(T) * kThreads];
-    T* shared = reinterpret_cast<T*>(storage);
+__device__ inline void foldSlice(int64_t n, T identity, F& f, Op& op, T* shared) {
     const int64_t base = static_cast<int64_t>(blockIdx.x) * BlockElems;
     T acc = identity;
     for (int k = threadIdx.x; k < BlockElems; k += kThreads) {
@@ -81,6 +78,15 @@ __global__ void reduceKernel(int64_t n, T identity, F f, Op op, T* partial) {
             shared[threadIdx.x] = op(shared[threadIdx.x], shared[threadIdx.x + stride]);
         __syncthreads();
     }
+}
+
+template <int BlockElems, typename T, typename F, typename Op>
+__global__ void reduceKernel(int64_t n, T identity, F f, Op op, T* partial) {
+    // Raw storage: a __shared__ T would need T to have a trivial default
+    // constructor, which user structs with member initialisers lack.
+    __shared__ alignas(T) unsigned char storage[sizeof(T) * kThreads];
+    T* shared = reinterpret_cast<T*>(storage);
+    foldSlice<BlockElems>(n, identity, f, op, shared);
     if (threadIdx.x == 0) partial[blockIdx.x] = shared[0];
 }
 
@@ -205,19 +211,7 @@ __global__ void reduceThenKernel(int64_t n, T identity, F f, Op op, T* partial, 
     __shared__ alignas(T) unsigned char storage[sizeof(T) * kThreads];
     __shared__ bool last;
     T* shared = reinterpret_cast<T*>(storage);
-    const int64_t base = static_cast<int64_t>(blockIdx.x) * BlockElems;
-    T acc = identity;
-    for (int k = threadIdx.x; k < BlockElems; k += kThreads) {
-        const int64_t i = base + k;
-        if (i < n) acc = op(acc, f(i));
-    }
-    new (&shared[threadIdx.x]) T(acc);
-    __syncthreads();
-    for (int stride = kThreads / 2; stride > 0; stride /= 2) {
-        if (threadIdx.x < stride)
-            shared[threadIdx.x] = op(shared[threadIdx.x], shared[threadIdx.x + stride]);
-        __syncthreads();
-    }
+    foldSlice<BlockElems>(n, identity, f, op, shared);
     if (threadIdx.x == 0) {
         partial[blockIdx.x] = shared[0];
         __threadfence();  // the partial is visible to every block before the ticket counts it
