@@ -15,11 +15,13 @@ namespace {
 using rime::core::Device;
 using namespace rime::film;
 
-// mg: 1 = the multigrid-preconditioned eq. (9) solve (the default), 0 = unpreconditioned.
+// mg: 1 = the eq. (9) solve preconditioned by the multigrid at every size (the default uses
+// it from FilmParams::multigridMinRows E points up), 0 = unpreconditioned.
 FilmSetup bubble(int64_t lCount, int64_t mg) {
     FilmSetup s;
     s.lCount = lCount;
     s.params.surfactantPreconditioner = mg ? SurfactantPreconditioner::Multigrid : SurfactantPreconditioner::None;
+    s.params.multigridMinRows = 0;
     s.eCount = lCount * 3 / 50;  // 1200 E for 20000 L
     s.params.temperatureGradient = rime::core::Vec3f{0.0f, 0.0f, -200.0f};  // K/m: warm base
     return s;

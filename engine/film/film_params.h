@@ -127,8 +127,11 @@ struct FilmParams {
     SurfactantLaplacian surfactantLaplacian = SurfactantLaplacian::Pair;
     // Multigrid on E from multigridMinRows E points up: unpreconditioned BiCGSTAB needs
     // iterations in proportion to 1/h (docs/film-dynamics.md, "Preconditioning eq. (9)").
+    // Below, the cycle costs more than the iterations it saves: at 1 200 E (20k L) the film's
+    // eq. (9) took 28 ms a substep with it against 16 without on the CPU, for 2.5x the
+    // launches; at 12 000 E (200k L) the CPU frame time was the same with and without.
     SurfactantPreconditioner surfactantPreconditioner = SurfactantPreconditioner::Multigrid;
-    int64_t multigridMinRows = 0;
+    int64_t multigridMinRows = 50000;
 
     // --- stability guard ---
     double maxSpeed = 20.0;  // m/s: twice the Culick speed of a 500 nm film

@@ -762,9 +762,13 @@ Snapshot snapshotOf(const FilmSolver& f) {
 }
 
 // `perturbed`: every L position component and thickness first moved by one ulp, the reference
-// for how far rounding-level differences grow over the run.
-Snapshot run(Device d, int steps, Scene scene = Scene::Sphere, bool perturbed = false) {
-    FilmSolver f(d, sceneSetup(scene));
+// for how far rounding-level differences grow over the run. `multigrid`: eq. (9) preconditioned
+// by the multigrid (by default only from FilmParams::multigridMinRows E points, far above the
+// test scenes' sizes).
+Snapshot run(Device d, int steps, Scene scene = Scene::Sphere, bool perturbed = false, bool multigrid = false) {
+    FilmSetup setup = sceneSetup(scene);
+    if (multigrid) setup.params.multigridMinRows = 0;
+    FilmSolver f(d, setup);
     if (perturbed) nudgeL(f, true);
     for (int k = 0; k < steps; ++k) f.substep(f.limits().limit());
     return snapshotOf(f);
@@ -790,6 +794,22 @@ TEST(FilmSolverDeterminism, CpuBitIdenticalForOneAndTwoThreads) {
     EXPECT_TRUE(sameBits(a.eEta, b.eEta));
     EXPECT_EQ(a.pressure, b.pressure);
     }
+}
+
+// The same with the multigrid-preconditioned eq. (9) (its sort, scans and folds), on the
+// sphere.
+TEST(FilmSolverDeterminism, CpuBitIdenticalForOneAndTwoThreadsWithMultigrid) {
+    rime::core::setThreadCount(1);
+    const Snapshot a = run(Device::Cpu, 5, Scene::Sphere, false, true);
+    rime::core::setThreadCount(2);
+    const Snapshot b = run(Device::Cpu, 5, Scene::Sphere, false, true);
+    rime::core::setThreadCount(0);
+    EXPECT_TRUE(sameBits(a.eP, b.eP));
+    EXPECT_TRUE(sameBits(a.eV, b.eV));
+    EXPECT_TRUE(sameBits(a.lP, b.lP));
+    EXPECT_TRUE(sameBits(a.lV, b.lV));
+    EXPECT_TRUE(sameBits(a.lEta, b.lEta));
+    EXPECT_EQ(a.pressure, b.pressure);
 }
 
 double relDiff(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
@@ -831,16 +851,20 @@ TEST_P(FilmSolverDeviceAgreementTest, MatchesCpuOverManySubstepsOnEveryScene) {
         for (const Vec3f& x : a) m += lengthSquared(x);
         return std::sqrt(m / static_cast<double>(a.size()));
     };
-    for (const Scene scene : kScenes) {
-        SCOPED_TRACE(sceneName(scene));
-        const Snapshot cpu = run(Device::Cpu, 30, scene);
-        const Snapshot dev = run(GetParam(), 30, scene);
-        const Snapshot ulp = run(Device::Cpu, 30, scene, true);
+    // Every scene as the defaults run it, and the sphere with the multigrid on eq. (9).
+    std::vector<std::pair<Scene, bool>> cases;
+    for (const Scene scene : kScenes) cases.emplace_back(scene, false);
+    cases.emplace_back(Scene::Sphere, true);
+    for (const auto& [scene, multigrid] : cases) {
+        SCOPED_TRACE(std::string(sceneName(scene)) + (multigrid ? " (multigrid)" : ""));
+        const Snapshot cpu = run(Device::Cpu, 30, scene, false, multigrid);
+        const Snapshot dev = run(GetParam(), 30, scene, false, multigrid);
+        const Snapshot ulp = run(Device::Cpu, 30, scene, true, multigrid);
         const double eta = meanOf(dev.lEta) / meanOf(cpu.lEta) - 1.0, speed = rmsOf(dev.lV) / rmsOf(cpu.lV) - 1.0;
         const double pressure = cpu.pressure != 0.0 ? dev.pressure / cpu.pressure - 1.0 : 0.0;
-        std::printf("  %s: E P %.2e, E v %.2e, L P %.2e, L v %.2e, L eta %.2e; mean eta %+.1e, RMS speed %+.1e, "
+        std::printf("  %s%s: E P %.2e, E v %.2e, L P %.2e, L v %.2e, L eta %.2e; mean eta %+.1e, RMS speed %+.1e, "
                     "pressure %+.1e\n",
-                    sceneName(scene), relDiff(dev.eP, cpu.eP), relDiff(dev.eV, cpu.eV), relDiff(dev.lP, cpu.lP),
+                    sceneName(scene), multigrid ? " (multigrid)" : "", relDiff(dev.eP, cpu.eP), relDiff(dev.eV, cpu.eV), relDiff(dev.lP, cpu.lP),
                     relDiff(dev.lV, cpu.lV), relDiff(dev.lEta, cpu.lEta), eta, speed, pressure);
         std::printf("    CPU one ulp away: E P %.2e, E v %.2e, L P %.2e, L v %.2e, L eta %.2e\n",
                     relDiff(ulp.eP, cpu.eP), relDiff(ulp.eV, cpu.eV), relDiff(ulp.lP, cpu.lP),
@@ -926,6 +950,7 @@ TEST_P(FilmSolverStepStudy, DISABLED_WhatBoundsTheSubstep) {
         s.params.surfactantLaplacian = SurfactantLaplacian::AdjointOfGradient;
     if (std::getenv("RIME_STUDY_AFFINE_TRACE")) s.params.thicknessDivergence = ThicknessDivergence::AffineTrace;
     if (std::getenv("RIME_STUDY_NO_PRECONDITIONER")) s.params.surfactantPreconditioner = SurfactantPreconditioner::None;
+    if (std::getenv("RIME_STUDY_MULTIGRID")) s.params.multigridMinRows = 0;  // at every size
     FilmSolver f(GetParam(), s);
     if (std::getenv("RIME_STUDY_QUIET")) {
         for (int frame = 1; frame <= frames; ++frame) {
