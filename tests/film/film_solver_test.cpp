@@ -776,14 +776,12 @@ Snapshot run(Device d, int steps, Scene scene = Scene::Sphere, bool perturbed = 
 
 using rime::film::testing::sameBits;
 
-// Every scene, 5 substeps.
-TEST(FilmSolverDeterminism, CpuBitIdenticalForOneAndTwoThreads) {
-    for (const Scene scene : kScenes) {
-    SCOPED_TRACE(sceneName(scene));
+// 5 substeps of `scene` with 1 and with 2 threads: the same bits in every field.
+void expectThreadCountIndependent(Scene scene, bool multigrid) {
     rime::core::setThreadCount(1);
-    const Snapshot a = run(Device::Cpu, 5, scene);
+    const Snapshot a = run(Device::Cpu, 5, scene, false, multigrid);
     rime::core::setThreadCount(2);
-    const Snapshot b = run(Device::Cpu, 5, scene);
+    const Snapshot b = run(Device::Cpu, 5, scene, false, multigrid);
     rime::core::setThreadCount(0);
     EXPECT_TRUE(sameBits(a.eP, b.eP));
     EXPECT_TRUE(sameBits(a.eV, b.eV));
@@ -793,23 +791,20 @@ TEST(FilmSolverDeterminism, CpuBitIdenticalForOneAndTwoThreads) {
     EXPECT_TRUE(sameBits(a.lEta, b.lEta));
     EXPECT_TRUE(sameBits(a.eEta, b.eEta));
     EXPECT_EQ(a.pressure, b.pressure);
+}
+
+// Every scene.
+TEST(FilmSolverDeterminism, CpuBitIdenticalForOneAndTwoThreads) {
+    for (const Scene scene : kScenes) {
+        SCOPED_TRACE(sceneName(scene));
+        expectThreadCountIndependent(scene, false);
     }
 }
 
 // The same with the multigrid-preconditioned eq. (9) (its sort, scans and folds), on the
 // sphere.
 TEST(FilmSolverDeterminism, CpuBitIdenticalForOneAndTwoThreadsWithMultigrid) {
-    rime::core::setThreadCount(1);
-    const Snapshot a = run(Device::Cpu, 5, Scene::Sphere, false, true);
-    rime::core::setThreadCount(2);
-    const Snapshot b = run(Device::Cpu, 5, Scene::Sphere, false, true);
-    rime::core::setThreadCount(0);
-    EXPECT_TRUE(sameBits(a.eP, b.eP));
-    EXPECT_TRUE(sameBits(a.eV, b.eV));
-    EXPECT_TRUE(sameBits(a.lP, b.lP));
-    EXPECT_TRUE(sameBits(a.lV, b.lV));
-    EXPECT_TRUE(sameBits(a.lEta, b.lEta));
-    EXPECT_EQ(a.pressure, b.pressure);
+    expectThreadCountIndependent(Scene::Sphere, true);
 }
 
 double relDiff(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
