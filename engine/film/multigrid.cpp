@@ -204,9 +204,9 @@ AggregationMultigrid::AggregationMultigrid(core::Device d, SparseMatrix fine, co
     }
 }
 
-void AggregationMultigrid::sweeps(const Level& l, const double* rhs, double* x, int count) const {
-    double* from = x;
-    double* to = l.sweep.data();
+void AggregationMultigrid::sweeps(const Level& l, const double* rhs, double* start, double* x, int count) const {
+    double* from = start;
+    double* to = start == x ? l.sweep.data() : x;
     for (int s = 0; s < count; ++s) {
         multigrid_kernels::rowPass(mDevice, l.matrix, multigrid_kernels::RowPass::Sweep, from, rhs, mOptions.damping,
                                    to);
@@ -221,9 +221,11 @@ void AggregationMultigrid::cycle(size_t level, const double* rhs, double* x) con
     const Level& l = mLevels[level];
     const int64_t n = l.matrix.rows;
     const bool coarsest = level + 1 == mLevels.size();
-    firstSweep(mDevice, n, l.matrix.diagonal.data(), rhs, mOptions.damping, x);
     const int sweepCount = coarsest ? mOptions.coarsestSweeps : mOptions.smoothingSweeps;
-    sweeps(l, rhs, x, sweepCount - 1);
+    // The first sweep lands where the ping-pong of the others ends in x: no copy.
+    double* start = (sweepCount - 1) % 2 == 1 ? l.sweep.data() : x;
+    firstSweep(mDevice, n, l.matrix.diagonal.data(), rhs, mOptions.damping, start);
+    sweeps(l, rhs, start, x, sweepCount - 1);
     if (coarsest) return;
     const Level& c = mLevels[level + 1];
     for (int pass = 0; pass < (mOptions.wCycle ? 2 : 1); ++pass) {
@@ -231,7 +233,7 @@ void AggregationMultigrid::cycle(size_t level, const double* rhs, double* x) con
         restrictSum(mDevice, n, mOptions.aggregateBits, l.scratch.data(), c.matrix.rows, c.rhs.data());
         cycle(level + 1, c.rhs.data(), c.x.data());
         prolongAdd(mDevice, n, mOptions.aggregateBits, c.x.data(), mOptions.correctionScale, x);
-        sweeps(l, rhs, x, mOptions.smoothingSweeps);
+        sweeps(l, rhs, x, x, mOptions.smoothingSweeps);
     }
 }
 

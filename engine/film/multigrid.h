@@ -81,8 +81,9 @@ private:
         mutable core::Buffer<double> rhs, x, scratch, sweep;
     };
     void cycle(size_t level, const double* rhs, double* x) const;
-    // `count` damped Jacobi sweeps on x (ping-ponging with the level's sweep buffer)
-    void sweeps(const Level& l, const double* rhs, double* x, int count) const;
+    // `count` damped Jacobi sweeps from `start` (x or the level's sweep buffer, which they
+    // ping-pong between), the result in x
+    void sweeps(const Level& l, const double* rhs, double* start, double* x, int count) const;
 
     core::Device mDevice;
     MultigridOptions mOptions;
