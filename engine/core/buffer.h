@@ -108,4 +108,15 @@ private:
     int64_t mCount = 0;
 };
 
+// fill(out) with `out` one T resident on `d` (a ReduceInto, say), then that T on the host: the
+// one wait a device-side result costs.
+template <typename T, typename Fill>
+T readBack(Device d, Fill fill) {
+    Buffer<T> out(d, 1);
+    fill(out.data());
+    T host{};
+    deviceCopy(&host, Device::Cpu, out.data(), d, sizeof(T));
+    return host;
+}
+
 }  // namespace rime::core

@@ -200,15 +200,14 @@ void lAreas(core::Device d, ParticleSet& l) {
 }
 
 
-double maxSpeed(core::Device d, const Vec3f* v, int64_t n) {
-    return core::Reduce(
-        d, n, 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return length(v[i]); }, MaxD{});
-}
-
-// maxSpeed left on the device at *out (no wait).
+// max |v|, left on the device at *out (no wait).
 void maxSpeedInto(core::Device d, const Vec3f* v, int64_t n, double* out) {
     core::ReduceInto(
         d, n, 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return length(v[i]); }, MaxD{}, out);
+}
+
+double maxSpeed(core::Device d, const Vec3f* v, int64_t n) {
+    return core::readBack<double>(d, [&](double* out) { maxSpeedInto(d, v, n, out); });
 }
 
 // max sqrt(2 gamma / m) over E, left on the device at *out.
@@ -243,11 +242,7 @@ void firstNonPositiveTensionInto(core::Device d, const ParticleSet& e, const flo
 }
 
 int64_t firstNonPositiveTension(core::Device d, const ParticleSet& e, const float* conc, FilmParams p) {
-    core::Buffer<int64_t> out(d, 1);
-    firstNonPositiveTensionInto(d, e, conc, p, out.data());
-    int64_t first = -1;
-    core::deviceCopy(&first, core::Device::Cpu, out.data(), d, sizeof(first));
-    return first;
+    return core::readBack<int64_t>(d, [&](int64_t* out) { firstNonPositiveTensionInto(d, e, conc, p, out); });
 }
 
 // Area-weighted sums of gamma and H over E.
@@ -820,7 +815,7 @@ StepLimits FilmSolver::limits() const {
                               mE.span<Attr::Velocity>()};
     definitenessRateInto(mDevice, selfContext(mE, mESelf), tf, mP, m + 3);
     double host[4];
-    core::deviceCopy(host, core::Device::Cpu, m, mDevice, sizeof(host));
+    core::deviceCopy(host, core::Device::Cpu, m, mDevice, sizeof(host));  // the one wait
     StepInputs in;
     in.spacing = mSpacing;
     in.maxSpeed = std::max(host[0], host[1]);
@@ -908,21 +903,22 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
                 int64_t lFault, eFault, tension;
                 double speedE, speedL;
             };
-            core::Buffer<GuardScan> scanBuf(mDevice, 1);
-            char* base = reinterpret_cast<char*>(scanBuf.data());
-            auto slot = [&](size_t offset) { return base + offset; };
-            scanParticles(mDevice, mL.span<Attr::Position>(), mL.span<Attr::Velocity>(), mL.span<Attr::Thickness>(),
-                          mWeightSums.span(), mP, reinterpret_cast<int64_t*>(slot(offsetof(GuardScan, lFault))));
-            scanParticles(mDevice, mE.span<Attr::Position>(), mE.span<Attr::Velocity>(), mE.span<Attr::Thickness>(),
-                          {}, mP, reinterpret_cast<int64_t*>(slot(offsetof(GuardScan, eFault))));
-            film_solver_kernels::firstNonPositiveTensionInto(
-                mDevice, mE, mEConcentration.data(), mP, reinterpret_cast<int64_t*>(slot(offsetof(GuardScan, tension))));
-            film_solver_kernels::maxSpeedInto(mDevice, mE.data<Attr::Velocity>(), mE.size(),
-                                              reinterpret_cast<double*>(slot(offsetof(GuardScan, speedE))));
-            film_solver_kernels::maxSpeedInto(mDevice, mL.data<Attr::Velocity>(), mL.size(),
-                                              reinterpret_cast<double*>(slot(offsetof(GuardScan, speedL))));
-            GuardScan scan{};
-            core::deviceCopy(&scan, core::Device::Cpu, scanBuf.data(), mDevice, sizeof(scan));
+            const GuardScan scan = core::readBack<GuardScan>(mDevice, [&](GuardScan* s) {
+                // Device addresses of the members (offsetof: the pointer is not dereferenced here).
+                auto field = [s](size_t offset) { return reinterpret_cast<char*>(s) + offset; };
+                auto faultAt = [&](size_t offset) { return reinterpret_cast<int64_t*>(field(offset)); };
+                auto speedAt = [&](size_t offset) { return reinterpret_cast<double*>(field(offset)); };
+                scanParticles(mDevice, mL.span<Attr::Position>(), mL.span<Attr::Velocity>(),
+                              mL.span<Attr::Thickness>(), mWeightSums.span(), mP, faultAt(offsetof(GuardScan, lFault)));
+                scanParticles(mDevice, mE.span<Attr::Position>(), mE.span<Attr::Velocity>(),
+                              mE.span<Attr::Thickness>(), {}, mP, faultAt(offsetof(GuardScan, eFault)));
+                film_solver_kernels::firstNonPositiveTensionInto(mDevice, mE, mEConcentration.data(), mP,
+                                                                 faultAt(offsetof(GuardScan, tension)));
+                film_solver_kernels::maxSpeedInto(mDevice, mE.data<Attr::Velocity>(), mE.size(),
+                                                  speedAt(offsetof(GuardScan, speedE)));
+                film_solver_kernels::maxSpeedInto(mDevice, mL.data<Attr::Velocity>(), mL.size(),
+                                                  speedAt(offsetof(GuardScan, speedL)));
+            });
             std::string failure;
             GuardFinding f = describeFault(mDevice, scan.lFault, mL.span<Attr::Position>(), mL.span<Attr::Velocity>(),
                                            mL.span<Attr::Thickness>(), mWeightSums.span());

@@ -123,13 +123,4 @@ void definitenessRateInto(core::Device d, const OperatorContext& c, const Tangen
                                         out);
 }
 
-double definitenessRate(core::Device d, const OperatorContext& c, const TangentialFields& f,
-                        const FilmParams& p) {
-    core::Buffer<double> out(d, 1);
-    definitenessRateInto(d, c, f, p, out.data());
-    double host = 0.0;
-    core::deviceCopy(&host, core::Device::Cpu, out.data(), d, sizeof(host));
-    return host;
-}
-
 }  // namespace rime::film

@@ -42,10 +42,8 @@ KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const Tang
 
 // max_i k1 Gamma*_i X_i with X = grad_s(1/eta) . grad_s T + lap_s T / eta, k1 = 2 Rbar s / rho:
 // eq. (9)'s c0 = dt^2 (that) / Gamma* - 1/(dt Gamma*) stays negative (the system definite, see
-// docs/film.md) while dt^2 times this is below 1. 0 when T is uniform.
-double definitenessRate(core::Device d, const OperatorContext& c, const TangentialFields& f,
-                        const FilmParams& p);
-// The same, left on the device at *out (no wait).
+// docs/film.md) while dt^2 times this is below 1. 0 when T is uniform. Left on the device at
+// *out (no wait): the step limits read it with their other maxima.
 void definitenessRateInto(core::Device d, const OperatorContext& c, const TangentialFields& f,
                           const FilmParams& p, double* out);
 

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 
-#include "core/buffer.h"
 #include "core/memory.h"
 #include "core/parallel.h"
 
@@ -128,16 +127,6 @@ GuardFinding describeFault(core::Device d, int64_t fault, core::Span<const Vec3f
             break;
     }
     return g;
-}
-
-GuardFinding checkParticles(core::Device d, core::Span<const Vec3f> position, core::Span<const Vec3f> velocity,
-                            core::Span<const float> thickness, core::Span<const float> weightSums,
-                            const FilmParams& p) {
-    core::Buffer<int64_t> fault(d, 1);
-    scanParticles(d, position, velocity, thickness, weightSums, p, fault.data());
-    int64_t code = -1;
-    core::deviceCopy(&code, core::Device::Cpu, fault.data(), d, sizeof(code));
-    return describeFault(d, code, position, velocity, thickness, weightSums);
 }
 
 }  // namespace rime::film

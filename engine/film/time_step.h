@@ -57,16 +57,12 @@ struct GuardFinding {
     double value = 0;
 };
 
-// Checks finite positions and velocities, |v| <= maxSpeed, thickness finite and within
-// [minThickness, maxThickness] (when `thickness` is given), and S_p > 0 (when `weightSums`
-// is given: an L particle without E neighbours would drop out of every transfer).
-GuardFinding checkParticles(core::Device d, core::Span<const core::Vec3f> position,
-                            core::Span<const core::Vec3f> velocity, core::Span<const float> thickness,
-                            core::Span<const float> weightSums, const FilmParams& p);
-
-// checkParticles in two halves, so that several checks share one wait: the scan leaves a fault
-// code at *fault on the device (-1 for none) without waiting; describeFault turns a code read
-// back into the finding (fetching the offending value).
+// The guard's particle check: finite positions and velocities, |v| <= maxSpeed, thickness
+// finite and within [minThickness, maxThickness] (when `thickness` is given), and S_p > 0
+// (when `weightSums` is given: an L particle without E neighbours would drop out of every
+// transfer). In two halves, so that several checks share one wait: the scan leaves the first
+// fault's code at *fault on the device (-1 for none) without waiting; describeFault turns a
+// code read back into the finding (fetching the offending value).
 void scanParticles(core::Device d, core::Span<const core::Vec3f> position, core::Span<const core::Vec3f> velocity,
                    core::Span<const float> thickness, core::Span<const float> weightSums, const FilmParams& p,
                    int64_t* fault);
