@@ -15,12 +15,17 @@ namespace {
 using rime::core::Device;
 using namespace rime::film;
 
-// mg: 1 = the eq. (9) solve preconditioned by the multigrid at every size (the default uses
-// it from FilmParams::multigridMinRows E points up), 0 = unpreconditioned.
-FilmSetup bubble(int64_t lCount, int64_t mg) {
+// solver (the eq. (9) and capillary solves, compared in one run):
+//   0 = unpreconditioned, matrix-free products (session 8's default below multigridMinRows);
+//   1 = unpreconditioned, assembled matrices and the fused BiCGSTAB;
+//   2 = 1 with eq. (9) preconditioned by the multigrid at every size (the default uses it from
+//       FilmParams::multigridMinRows E points up).
+FilmSetup bubble(int64_t lCount, int64_t solver) {
     FilmSetup s;
     s.lCount = lCount;
-    s.params.surfactantPreconditioner = mg ? SurfactantPreconditioner::Multigrid : SurfactantPreconditioner::None;
+    s.params.assembledSolves = solver >= 1;
+    s.params.surfactantPreconditioner =
+        solver == 2 ? SurfactantPreconditioner::Multigrid : SurfactantPreconditioner::None;
     s.params.multigridMinRows = 0;
     s.eCount = lCount * 3 / 50;  // 1200 E for 20000 L
     s.params.temperatureGradient = rime::core::Vec3f{0.0f, 0.0f, -200.0f};  // K/m: warm base
@@ -83,16 +88,16 @@ void BM_FilmSolverPhases(benchmark::State& state, Device d) {
 // ~6.6 s with the implicit capillary step); 2M L, ten times that per substep and more substeps
 // (not measured), is left to the GPU.
 BENCHMARK_CAPTURE(BM_FilmSolverFrame, cpu, Device::Cpu)
-    ->ArgNames({"L", "mg"})->ArgsProduct({{20000, 200000}, {0, 1}})
+    ->ArgNames({"L", "solver"})->ArgsProduct({{20000, 200000}, {0, 1, 2}})
     ->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_FilmSolverFrame, cuda, Device::Cuda)
-    ->ArgNames({"L", "mg"})->ArgsProduct({{20000, 200000, 2000000}, {0, 1}})
+    ->ArgNames({"L", "solver"})->ArgsProduct({{20000, 200000, 2000000}, {0, 1, 2}})
     ->Iterations(3)->UseManualTime()->Unit(benchmark::kSecond);
 
 BENCHMARK_CAPTURE(BM_FilmSolverPhases, cpu, Device::Cpu)
-    ->ArgNames({"L", "mg"})->ArgsProduct({{20000}, {0, 1}})->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+    ->ArgNames({"L", "solver"})->ArgsProduct({{20000}, {0, 1, 2}})->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_FilmSolverPhases, cuda, Device::Cuda)
-    ->ArgNames({"L", "mg"})->ArgsProduct({{20000, 200000, 2000000}, {0, 1}})
+    ->ArgNames({"L", "solver"})->ArgsProduct({{20000, 200000, 2000000}, {0, 1, 2}})
     ->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 
 }  // namespace

@@ -7,6 +7,8 @@
 //   ReduceThen(device, n, id, f, op, then) the same, handed to then() on the device
 //   ReduceInto(device, n, id, f, op, out)  the same, left in device memory
 //   RowFold(device, n, offsets, id, term, op, finish)  per-row folds of a CSR list
+//   RowFoldReduceThen(device, n, offsets, id, term, op, finish, uid, uop, then)
+//                                          the same, finish's values reduced and handed to then()
 //   ExclusiveScan(device, in, out, n)      prefix sums, returns the total
 //   SortByKey(device, keys, values, n)     stable radix sort of (key, value)
 //   Compact(device, n, pred, outIndices)   stable list of i with pred(i)
@@ -170,6 +172,39 @@ void RowFold(Device device, int64_t n, const uint64_t* offsets, T identity, Term
             finish(i, acc);
         }
     });
+}
+
+// RowFold whose finish(i, total) also returns a value per row; those are reduced with uop
+// from uIdentity and handed to then(sum) on the device, as ReduceThen does. One launch where
+// RowFold and ReduceThen would take two, and the rows' results are reduced while still in
+// registers (a Krylov product and its dot product in one pass). The CPU reduces the row values
+// in Reduce's fixed blocks (its bits for f(i) = finish(i, row fold)); CUDA gives each row a
+// warp, as RowFold does (the same per-row bits), and folds the rows' values by warp, block and
+// then block order: deterministic, equal to the CPU to rounding. T must be a multiple of 4
+// bytes on CUDA (the rows' shuffle tree).
+template <typename T, typename Term, typename Op, typename Finish, typename U, typename UOp, typename Then>
+void RowFoldReduceThen(Device device, int64_t n, const uint64_t* offsets, T identity, Term term, Op op,
+                       Finish finish, U uIdentity, UOp uop, Then then) {
+    if (device == Device::Cuda) {
+#if defined(RIME_XPU_LAUNCH)
+        cuda::rowFoldReduceThen(n, offsets, identity, term, op, finish, uIdentity, uop, then);
+        return;
+#else
+        detail::cudaLaunchUnavailable("RowFoldReduceThen");
+#endif
+    }
+    detail::countLaunch();
+    // The rows in RowFold's chunks (a few thousand rows are one Reduce block), their values
+    // then reduced in Reduce's blocks.
+    std::vector<U> values(static_cast<size_t>(n > 0 ? n : 0), uIdentity);
+    detail::cpuParallelFor(n, 64, [&](int64_t begin, int64_t end) {
+        for (int64_t i = begin; i < end; ++i) {
+            T acc = identity;
+            for (uint64_t k = offsets[i]; k < offsets[i + 1]; ++k) acc = op(acc, term(i, k));
+            values[static_cast<size_t>(i)] = finish(i, acc);
+        }
+    });
+    then(detail::cpuReduce(n, uIdentity, [&](int64_t i) { return values[static_cast<size_t>(i)]; }, uop));
 }
 
 // Prefix sums: out[i] = in[0] + ... + in[i-1]; returns the sum of all n.

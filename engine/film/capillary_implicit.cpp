@@ -3,6 +3,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "film/sparse_matrix.h"
 #include "film/tangential.h"
 
 namespace rime::film {
@@ -62,13 +63,25 @@ KrylovResult implicitCapillary(core::Device d, const NormalFields& f, const Neig
     double* cd = c.data();
     double* b = rhs.data();
     double* xd = x.data();
+    // I + cJ assembled on the neighbourhood's own rows (values c_i J_k, unit diagonal; pinned
+    // rows the identity) for the fused BiCGSTAB.
+    const bool assembled = p.assembledSolves;
+    core::Buffer<double> values(d, assembled ? self.pairCount() : 0), unit(d, assembled ? n : 0);
+    double* val = values.data();
+    double* diag = unit.data();
     const double gamma0 = p.surfaceTension0, sR = p.marangoniScale * p.gasConstant;
     const double scale = 4.0 * p.capillaryImplicitWeight * dt * dt;
     core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
         cd[i] = scale * surfaceTension(gamma0, sR, T[i], G[i]) * im[i];
     });
     core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
-        if (pin && pin[i]) {
+        const bool pinnedRow = pin && pin[i];
+        if (assembled) {
+            const double ci = pinnedRow ? 0.0 : cd[i];
+            for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) val[k] = ci * static_cast<double>(J[k]);
+            diag[i] = 1.0;
+        }
+        if (pinnedRow) {
             b[i] = 0.0;
             xd[i] = 0.0;
             return;
@@ -78,12 +91,16 @@ KrylovResult implicitCapillary(core::Device d, const NormalFields& f, const Neig
         b[i] = static_cast<double>(v[i]) - cd[i] * s;
         xd[i] = v[i];  // v* is a good first guess: the implicit part is a correction
     });
-    const CapillarySystem A(d, nb, J, cd, pin);
     KrylovOptions options;
     options.tolerance = p.capillaryTolerance;
     options.maxIterations = p.solverMaxIterations;
     options.expectedIterations = expectedIterations;
-    const KrylovResult result = bicgstab(d, A, rhs, x, options);
+    KrylovResult result;
+    if (assembled) {
+        result = bicgstab(d, SparseMatrixView{n, nb.offsets, nb.indices, val, diag}, rhs, x, options);
+    } else {
+        result = bicgstab(d, CapillarySystem(d, nb, J, cd, pin), rhs, x, options);
+    }
     core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) { v[i] = static_cast<float>(xd[i]); });
     return result;
 }

@@ -132,6 +132,11 @@ struct FilmParams {
     // launches; at 12 000 E (200k L) the CPU frame time was the same with and without.
     SurfactantPreconditioner surfactantPreconditioner = SurfactantPreconditioner::Multigrid;
     int64_t multigridMinRows = 50000;
+    // eq. (9) (with the pair Laplacian) and the implicit capillary system solved on their
+    // assembled matrices, by the BiCGSTAB whose products and dot products share passes: 3
+    // launches an iteration instead of 7, and eq. (9)'s product reads 12 bytes a pair instead
+    // of 24. false: the matrix-free products (docs/film-dynamics.md, "Fused BiCGSTAB").
+    bool assembledSolves = true;
 
     // --- stability guard ---
     double maxSpeed = 20.0;  // m/s: twice the Culick speed of a 500 nm film

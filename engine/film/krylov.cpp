@@ -5,7 +5,9 @@
 #include <cmath>
 #include <vector>
 
+#include "core/error.h"
 #include "core/parallel.h"
+#include "film/sparse_matrix.h"
 
 namespace rime::film {
 
@@ -60,6 +62,38 @@ struct BiCgStabScalars {
 // The queued kernels' cost is a few microseconds each; a check costs a round trip. On the CPU
 // every check is free.
 constexpr int kStopCheckInterval = 4;
+
+// The iteration's end, from r . r and r . r0 of the updated residual: the stop test, beta and
+// the new rho.
+RIME_XPU_INLINE void finishIteration(BiCgStabScalars* sc, DotPair rrr0) {
+    if (sc->stop) return;
+    ++sc->iterations;
+    sc->residual = sqrt(rrr0.first) / sc->bnorm;
+    if (!(sc->residual > sc->tolerance)) {
+        sc->stop = 1;
+        return;
+    }
+    if (sc->omega == 0.0) {
+        sc->stop = 2;
+        return;
+    }
+    const double rhoNew = rrr0.second;
+    sc->beta = (rhoNew / sc->rho) * (sc->alpha / sc->omega);
+    sc->rho = rhoNew;
+}
+
+// Reads the scalars (one wait) into the result; b = 0 leaves x = 0.
+KrylovResult finishSolve(core::Device d, const core::Buffer<BiCgStabScalars>& scalars, core::Buffer<double>& x,
+                         const KrylovOptions& opt) {
+    BiCgStabScalars last;
+    core::deviceCopy(&last, core::Device::Cpu, scalars.data(), d, sizeof(last));
+    if (last.stop == 3) x.zero();
+    KrylovResult res;
+    res.iterations = last.iterations;
+    res.residual = last.stop == 4 ? last.initialResidual : last.trueResidual;
+    res.converged = res.residual <= opt.tolerance;
+    return res;
+}
 
 }  // namespace
 
@@ -152,22 +186,7 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
                 return DotPair{r[i] * r[i], r[i] * r0[i]};
             },
             RIME_XPU_LAMBDA(DotPair a, DotPair b) { return DotPair{a.first + b.first, a.second + b.second}; },
-            RIME_XPU_LAMBDA(DotPair rrr0) {
-                if (sc->stop) return;
-                ++sc->iterations;
-                sc->residual = sqrt(rrr0.first) / sc->bnorm;
-                if (!(sc->residual > sc->tolerance)) {
-                    sc->stop = 1;
-                    return;
-                }
-                if (sc->omega == 0.0) {
-                    sc->stop = 2;
-                    return;
-                }
-                const double rhoNew = rrr0.second;
-                sc->beta = (rhoNew / sc->rho) * (sc->alpha / sc->omega);
-                sc->rho = rhoNew;
-            });
+            RIME_XPU_LAMBDA(DotPair rrr0) { finishIteration(sc, rrr0); });
         core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
             if (!sc->stop) p[i] = r[i] + sc->beta * (p[i] - sc->omega * v[i]);
         });
@@ -189,13 +208,223 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
         },
         RIME_XPU_LAMBDA(double u, double w) { return u + w; },
         RIME_XPU_LAMBDA(double rr) { sc->trueResidual = sc->bnorm > 0.0 ? sqrt(rr) / sc->bnorm : 0.0; });
-    BiCgStabScalars last;
-    core::deviceCopy(&last, core::Device::Cpu, sc, d, sizeof(last));
-    KrylovResult res;
-    res.iterations = last.iterations;
-    res.residual = last.stop == 4 ? last.initialResidual : last.trueResidual;
-    res.converged = res.residual <= opt.tolerance;
-    return res;
+    return finishSolve(d, scalars, xBuf, opt);
+}
+
+namespace {
+
+struct SumD {
+    RIME_XPU_INLINE double operator()(double a, double b) const { return a + b; }
+};
+
+struct SumPair {
+    RIME_XPU_INLINE DotPair operator()(DotPair a, DotPair b) const {
+        return DotPair{a.first + b.first, a.second + b.second};
+    }
+};
+
+// The fused passes, free functions for nvcc's extended lambdas. Each is one RowFoldReduceThen:
+// a product's rows, what the iteration derives from each row, and the dot products of the
+// result, folded as Reduce folds them (so on the CPU the bits of a product followed by a
+// ReduceThen).
+
+// r = r0 = b - A x, p = r, v = 0; the scalars reset with ||b||, rho = r . r and the stop codes.
+void fusedSetUp(core::Device d, int64_t n, SparseMatrixView A, const double* b, const double* x, double* r, double* r0,
+                double* p, double* v, double tolerance, BiCgStabScalars* sc) {
+    core::RowFoldReduceThen(
+        d, n, A.offsets, 0.0, RIME_XPU_LAMBDA(int64_t, uint64_t k) { return A.values[k] * x[A.columns[k]]; },
+        SumD{},
+        RIME_XPU_LAMBDA(int64_t i, double offDiagonal) {
+            const double ri = b[i] - (A.diagonal[i] * x[i] + offDiagonal);
+            r[i] = ri;
+            r0[i] = ri;
+            p[i] = ri;
+            v[i] = 0.0;
+            return DotPair{b[i] * b[i], ri * ri};
+        },
+        DotPair{}, SumPair{},
+        RIME_XPU_LAMBDA(DotPair bbrr) {
+            BiCgStabScalars s{};
+            s.tolerance = tolerance;
+            s.bnorm = sqrt(bbrr.first);
+            if (s.bnorm == 0.0) {
+                s.stop = 3;  // x = 0 solves it (the host zeroes x)
+            } else {
+                s.residual = sqrt(bbrr.second) / s.bnorm;
+                s.initialResidual = s.residual;
+                s.rho = bbrr.second;  // r0 . r with r0 = r
+                if (!(s.residual > s.tolerance)) s.stop = 4;  // the guess already meets it
+            }
+            *sc = s;
+        });
+}
+
+// alpha = rho / (r0 . v), with breakdown and non-finite checks.
+RIME_XPU_INLINE void setAlpha(BiCgStabScalars* sc, double r0v) {
+    if (sc->stop) return;
+    if (r0v == 0.0 || !(fabs(r0v) <= DBL_MAX)) sc->stop = 2;
+    else sc->alpha = sc->rho / r0v;
+}
+
+// Unpreconditioned: pNew = r + beta (p - omega v) (the last iteration's direction update, done
+// here on the fly for every column), vNew = A pNew, then alpha.
+void fusedDirectionProduct(core::Device d, int64_t n, SparseMatrixView A, const double* r, const double* r0,
+                           const double* p, const double* v, double* pNew, double* vNew, BiCgStabScalars* sc) {
+    core::RowFoldReduceThen(
+        d, n, A.offsets, 0.0,
+        RIME_XPU_LAMBDA(int64_t, uint64_t k) {
+            const uint32_t j = A.columns[k];
+            return A.values[k] * (r[j] + sc->beta * (p[j] - sc->omega * v[j]));
+        },
+        SumD{},
+        RIME_XPU_LAMBDA(int64_t i, double offDiagonal) {
+            const double pi = r[i] + sc->beta * (p[i] - sc->omega * v[i]);
+            pNew[i] = pi;
+            const double vi = A.diagonal[i] * pi + offDiagonal;
+            vNew[i] = vi;
+            return r0[i] * vi;
+        },
+        0.0, SumD{}, RIME_XPU_LAMBDA(double r0v) { setAlpha(sc, r0v); });
+}
+
+// Preconditioned: v = A pHat, then alpha.
+void fusedProduct(core::Device d, int64_t n, SparseMatrixView A, const double* r0, const double* pHat, double* v,
+                  BiCgStabScalars* sc) {
+    core::RowFoldReduceThen(
+        d, n, A.offsets, 0.0, RIME_XPU_LAMBDA(int64_t, uint64_t k) { return A.values[k] * pHat[A.columns[k]]; },
+        SumD{},
+        RIME_XPU_LAMBDA(int64_t i, double offDiagonal) {
+            const double vi = A.diagonal[i] * pHat[i] + offDiagonal;
+            v[i] = vi;
+            return r0[i] * vi;
+        },
+        0.0, SumD{}, RIME_XPU_LAMBDA(double r0v) { setAlpha(sc, r0v); });
+}
+
+RIME_XPU_INLINE void setOmega(BiCgStabScalars* sc, DotPair tts) {
+    if (sc->stop) return;
+    sc->omega = tts.first > 0.0 ? tts.second / tts.first : 0.0;
+}
+
+// Unpreconditioned: s = r - alpha v (on the fly for every column), t = A s, then omega.
+void fusedHalfStepProduct(core::Device d, int64_t n, SparseMatrixView A, const double* r, const double* v, double* s,
+                          double* t, BiCgStabScalars* sc) {
+    core::RowFoldReduceThen(
+        d, n, A.offsets, 0.0,
+        RIME_XPU_LAMBDA(int64_t, uint64_t k) {
+            const uint32_t j = A.columns[k];
+            return A.values[k] * (r[j] - sc->alpha * v[j]);
+        },
+        SumD{},
+        RIME_XPU_LAMBDA(int64_t i, double offDiagonal) {
+            const double si = r[i] - sc->alpha * v[i];
+            s[i] = si;
+            const double ti = A.diagonal[i] * si + offDiagonal;
+            t[i] = ti;
+            return DotPair{ti * ti, ti * si};
+        },
+        DotPair{}, SumPair{}, RIME_XPU_LAMBDA(DotPair tts) { setOmega(sc, tts); });
+}
+
+// Preconditioned: t = A sHat (s is already stored), then omega.
+void fusedHalfStepPreconditioned(core::Device d, int64_t n, SparseMatrixView A, const double* s, const double* sHat,
+                                 double* t, BiCgStabScalars* sc) {
+    core::RowFoldReduceThen(
+        d, n, A.offsets, 0.0, RIME_XPU_LAMBDA(int64_t, uint64_t k) { return A.values[k] * sHat[A.columns[k]]; },
+        SumD{},
+        RIME_XPU_LAMBDA(int64_t i, double offDiagonal) {
+            const double ti = A.diagonal[i] * sHat[i] + offDiagonal;
+            t[i] = ti;
+            return DotPair{ti * ti, ti * s[i]};
+        },
+        DotPair{}, SumPair{}, RIME_XPU_LAMBDA(DotPair tts) { setOmega(sc, tts); });
+}
+
+// The true residual ||b - A x|| / ||b|| into the scalars.
+void fusedTrueResidual(core::Device d, int64_t n, SparseMatrixView A, const double* b, const double* x,
+                       BiCgStabScalars* sc) {
+    core::RowFoldReduceThen(
+        d, n, A.offsets, 0.0, RIME_XPU_LAMBDA(int64_t, uint64_t k) { return A.values[k] * x[A.columns[k]]; },
+        SumD{},
+        RIME_XPU_LAMBDA(int64_t i, double offDiagonal) {
+            const double ri = b[i] - (A.diagonal[i] * x[i] + offDiagonal);
+            return ri * ri;
+        },
+        0.0, SumD{},
+        RIME_XPU_LAMBDA(double rr) { sc->trueResidual = sc->bnorm > 0.0 ? sqrt(rr) / sc->bnorm : 0.0; });
+}
+
+}  // namespace
+
+KrylovResult bicgstab(core::Device d, const SparseMatrixView& A, const core::Buffer<double>& bBuf,
+                      core::Buffer<double>& xBuf, const KrylovOptions& opt) {
+    const int64_t n = bBuf.size();
+    if (A.rows != n || xBuf.size() != n) throw Error("bicgstab: the matrix and the vectors differ in size");
+    const LinearOperator* M = opt.preconditioner;
+    // Without a preconditioner the direction update is folded into the next product, which
+    // reads the old p and v at every column while writing the new ones: two of each.
+    core::Buffer<double> rBuf(d, n), r0Buf(d, n), sBuf(d, n), tBuf(d, n);
+    core::Buffer<double> pBuf[2] = {core::Buffer<double>(d, n), core::Buffer<double>(d, M ? 0 : n)};
+    core::Buffer<double> vBuf[2] = {core::Buffer<double>(d, n), core::Buffer<double>(d, M ? 0 : n)};
+    core::Buffer<double> pHatBuf(d, M ? n : 0), sHatBuf(d, M ? n : 0);
+    double* x = xBuf.data();
+    double *r = rBuf.data(), *r0 = r0Buf.data(), *s = sBuf.data(), *t = tBuf.data();
+    const double* b = bBuf.data();
+    core::Buffer<BiCgStabScalars> scalars(d, 1);
+    BiCgStabScalars* sc = scalars.data();
+    fusedSetUp(d, n, A, b, x, r, r0, pBuf[0].data(), vBuf[0].data(), opt.tolerance, sc);
+    const bool cpu = d == core::Device::Cpu;
+    int nextCheck = cpu ? 1 : (opt.expectedIterations > 1 ? opt.expectedIterations - 1 : kStopCheckInterval);
+    int current = 0;  // which of the two p and v buffers holds the current ones (no preconditioner)
+    for (int it = 0; it < opt.maxIterations; ++it) {
+        const double* pHat;
+        double* v;
+        if (M) {
+            double* p = pBuf[0].data();
+            v = vBuf[0].data();
+            const double* vOld = v;
+            core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+                if (!sc->stop) p[i] = r[i] + sc->beta * (p[i] - sc->omega * vOld[i]);
+            });
+            M->apply(pBuf[0], pHatBuf);
+            pHat = pHatBuf.data();
+            fusedProduct(d, n, A, r0, pHat, v, sc);
+            const double* vNew = v;
+            core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+                if (!sc->stop) s[i] = r[i] - sc->alpha * vNew[i];
+            });
+            M->apply(sBuf, sHatBuf);
+            fusedHalfStepPreconditioned(d, n, A, s, sHatBuf.data(), t, sc);
+        } else {
+            const int next = 1 - current;
+            double* pNew = pBuf[next].data();
+            v = vBuf[next].data();
+            fusedDirectionProduct(d, n, A, r, r0, pBuf[current].data(), vBuf[current].data(), pNew, v, sc);
+            fusedHalfStepProduct(d, n, A, r, v, s, t, sc);
+            pHat = pNew;
+            current = next;
+        }
+        const double* sHat = M ? sHatBuf.data() : s;
+        // x, r and the residual's dot products in one pass, as in the LinearOperator form.
+        core::ReduceThen(
+            d, n, DotPair{},
+            RIME_XPU_LAMBDA(int64_t i) {
+                if (!sc->stop) {
+                    x[i] += sc->alpha * pHat[i] + sc->omega * sHat[i];
+                    r[i] = s[i] - sc->omega * t[i];
+                }
+                return DotPair{r[i] * r[i], r[i] * r0[i]};
+            },
+            SumPair{}, RIME_XPU_LAMBDA(DotPair rrr0) { finishIteration(sc, rrr0); });
+        if (it + 1 == nextCheck || it + 1 == opt.maxIterations) {
+            int32_t stop = 0;
+            core::deviceCopy(&stop, core::Device::Cpu, &sc->stop, d, sizeof(stop));
+            if (stop) break;
+            nextCheck += cpu ? 1 : (opt.expectedIterations > 1 ? 2 : kStopCheckInterval);
+        }
+    }
+    fusedTrueResidual(d, n, A, b, x, sc);
+    return finishSolve(d, scalars, xBuf, opt);
 }
 
 namespace {

@@ -49,6 +49,17 @@ struct KrylovOptions {
 KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffer<double>& b,
                       core::Buffer<double>& x, const KrylovOptions& options);
 
+struct SparseMatrixView;
+
+// BiCGSTAB on an assembled matrix: the same iteration (the same bits on the CPU as the
+// LinearOperator form with a SparseOperator), with each product and the dot products that
+// follow it in one pass over the rows (RowFoldReduceThen), and without a preconditioner the
+// vector updates folded into the products too. Three launches an iteration instead of seven:
+// what a small system on CUDA costs is its launches (docs/film-dynamics.md, "Launches and
+// waits per substep").
+KrylovResult bicgstab(core::Device d, const SparseMatrixView& A, const core::Buffer<double>& b,
+                      core::Buffer<double>& x, const KrylovOptions& options);
+
 // Restarted GMRES(m) (Saad & Schultz 1986) with modified Gram-Schmidt and
 // Givens rotations: the residual never grows, which BiCGSTAB does not
 // promise on indefinite systems (eq. (9) with strong temperature gradients).

@@ -19,18 +19,9 @@
 #include "core/buffer.h"
 #include "core/device.h"
 #include "film/krylov.h"
+#include "film/sparse_matrix.h"
 
 namespace rime::film {
-
-// y = D x + sum over row i's entries values[k] x[columns[k]]: CSR rows (offsets, columns,
-// values) holding the off-diagonal entries, and the diagonal apart.
-struct SparseMatrix {
-    int64_t rows = 0;
-    core::Buffer<uint64_t> offsets;  // rows + 1
-    core::Buffer<uint32_t> columns;
-    core::Buffer<double> values;
-    core::Buffer<double> diagonal;  // rows
-};
 
 // y = A x.
 void multiply(core::Device d, const SparseMatrix& a, const double* x, double* y);

@@ -95,14 +95,22 @@ KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const Tang
     opt.maxIterations = p.solverMaxIterations;
     opt.expectedIterations = expectedIterations;
     KrylovResult r;
-    if (p.surfactantPreconditioner == SurfactantPreconditioner::Multigrid &&
-        p.surfactantLaplacian == SurfactantLaplacian::Pair && n >= p.multigridMinRows) {
+    const bool pair = p.surfactantLaplacian == SurfactantLaplacian::Pair;
+    const bool fused = pair && p.assembledSolves;
+    if (p.surfactantPreconditioner == SurfactantPreconditioner::Multigrid && pair && n >= p.multigridMinRows) {
         // The assembled matrix serves the products too: 12 bytes a pair against the
         // matrix-free product's 24 and its two sums.
         const AggregationMultigrid multigrid(d, system.matrix(), MultigridOptions{});
-        const SparseOperator a(d, multigrid.fineMatrix());
         opt.preconditioner = &multigrid;
-        r = solveLinear(d, a, rhs, gamma, opt);
+        if (fused) {
+            r = bicgstab(d, multigrid.fineMatrix().view(), rhs, gamma, opt);
+        } else {
+            const SparseOperator a(d, multigrid.fineMatrix());
+            r = solveLinear(d, a, rhs, gamma, opt);
+        }
+    } else if (fused) {
+        const SparseMatrix a = system.matrix();
+        r = bicgstab(d, a.view(), rhs, gamma, opt);
     } else {
         r = system.solve(rhs, gamma, opt);
     }

@@ -105,6 +105,25 @@ void rowSums(Device d, int64_t rows, const uint64_t* offsets, const double* x, d
         RIME_XPU_LAMBDA(int64_t i, double total) { out[i] = total + static_cast<double>(i); });
 }
 
+// rowSums, each row's result also weighted by w[i] and summed into *total on the device.
+void rowSumsAndWeightedTotal(Device d, int64_t rows, const uint64_t* offsets, const double* x, const double* w,
+                             double* out, double* total) {
+    rime::core::RowFoldReduceThen(
+        d, rows, offsets, 0.0, RIME_XPU_LAMBDA(int64_t, uint64_t k) { return x[k]; },
+        RIME_XPU_LAMBDA(double a, double b) { return a + b; },
+        RIME_XPU_LAMBDA(int64_t i, double sum) {
+            out[i] = sum + static_cast<double>(i);
+            return out[i] * w[i];
+        },
+        0.0, RIME_XPU_LAMBDA(double a, double b) { return a + b; }, RIME_XPU_LAMBDA(double t) { *total = t; });
+}
+
+double weightedSum(Device d, int64_t n, const double* y, const double* w) {
+    return Reduce(
+        d, n, 0.0, RIME_XPU_LAMBDA(int64_t i) { return y[i] * w[i]; },
+        RIME_XPU_LAMBDA(double a, double b) { return a + b; });
+}
+
 // Unsigned wrap-around makes the exact answer independent of the order.
 uint32_t sumWrapping(Device d, const uint32_t* x, int64_t n) {
     return Reduce(
@@ -388,6 +407,42 @@ TEST_P(ParallelTest, RowFoldSumsEveryRow) {
             << "row " << i;
         if (d == Device::Cpu) {
             EXPECT_EQ(gotGeneral[i], serial + static_cast<double>(i)) << "row " << i;
+        }
+    }
+}
+
+// The rows' results are RowFold's bits; their reduction is Reduce's bits on the CPU and agrees
+// to rounding on CUDA. Sizes: none, one Reduce block, and more rows than the CUDA grid has
+// warps (rows strided over the grid).
+TEST_P(ParallelTest, RowFoldReduceThenMatchesRowFoldAndReduce) {
+    const Device d = GetParam();
+    RIME_REQUIRE_DEVICE(d);
+    for (const int64_t rows : {int64_t{0}, int64_t{1}, int64_t{3000}, int64_t{40000}}) {
+        const uint64_t maxLength = rows > 10000 ? 61 : 701;
+        std::vector<uint64_t> offsets(rows + 1, 0);
+        for (int64_t i = 0; i < rows; ++i) offsets[i + 1] = offsets[i] + hashOf(i, 12) % maxLength;
+        const int64_t terms = static_cast<int64_t>(offsets[rows]);
+        const Buffer<uint64_t> off = Buffer<uint64_t>::fromHost(d, offsets);
+        const Buffer<double> x = Buffer<double>::fromHost(d, scanInput<double>(terms, 13));
+        const std::vector<double> wHost = scanInput<double>(rows, 14);
+        const Buffer<double> w = Buffer<double>::fromHost(d, wHost);
+        Buffer<double> fused(d, rows), separate(d, rows);
+        Buffer<double> total = Buffer<double>::fromHost(d, std::vector<double>{-1.0});
+        rowSumsAndWeightedTotal(d, rows, off.data(), x.data(), w.data(), fused.data(), total.data());
+        rowSums(d, rows, off.data(), x.data(), separate.data());
+        const double want = weightedSum(d, rows, separate.data(), w.data());
+        const std::vector<double> got = fused.toHost(), ref = separate.toHost();
+        for (int64_t i = 0; i < rows; ++i) ASSERT_EQ(got[i], ref[i]) << "rows=" << rows << " row " << i;
+        const double t = total.toHost()[0];
+        if (d == Device::Cpu) {
+            EXPECT_EQ(t, want) << "rows=" << rows;
+        } else {
+            double scale = 0.0;
+            for (int64_t i = 0; i < rows; ++i) scale += std::fabs(ref[i] * wHost[i]);
+            EXPECT_NEAR(t, want, 1e-13 * (scale + 1.0)) << "rows=" << rows;
+        }
+        if (rows == 0) {
+            EXPECT_EQ(t, 0.0);  // then() still runs, with the identity
         }
     }
 }

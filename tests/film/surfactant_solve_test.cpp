@@ -305,6 +305,63 @@ TEST_P(FilmSurfactantTest, ExplicitMatrixMatchesTheProduct) {
     }
 }
 
+// The fused BiCGSTAB on the assembled matrix is the LinearOperator form's iteration: on the CPU
+// the same iterations and the same bits of x (its products and dot products fold in the same
+// order), on CUDA the same solution to rounding. With and without the multigrid, on the
+// physical and the stiff problem; and its two early exits (b = 0, a guess that already meets
+// the tolerance).
+TEST_P(FilmSurfactantTest, FusedBiCgStabIsTheOperatorForm) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    const Device d = GetParam();
+    for (const Config* setup : {&kPhysical, &kMelpUniformT}) {
+        Problem pb(d, *setup, 1200, true);
+        Buffer<float> gs, et, tt;
+        const SurfactantSystem sys = pb.system(d, gs, et, tt);
+        const AggregationMultigrid mg(d, sys.matrix(), MultigridOptions{});
+        const SparseMatrix& a = mg.fineMatrix();
+        const SparseOperator op(d, a);
+        Buffer<double> exact = Buffer<double>::fromHost(d, pb.exact), rhs(d, sys.size());
+        multiply(d, a, exact.data(), rhs.data());
+        const std::vector<double> guess(pb.gammaStar.begin(), pb.gammaStar.end());
+        for (int pre = 0; pre < 2; ++pre) {
+            KrylovOptions opt;
+            opt.tolerance = 1e-10;
+            opt.maxIterations = 4000;
+            opt.preconditioner = pre ? &mg : nullptr;
+            Buffer<double> xOperator = Buffer<double>::fromHost(d, guess), xFused = Buffer<double>::fromHost(d, guess);
+            const KrylovResult ro = bicgstab(d, op, rhs, xOperator, opt);
+            const KrylovResult rf = bicgstab(d, a.view(), rhs, xFused, opt);
+            const std::vector<double> ho = xOperator.toHost(), hf = xFused.toHost();
+            std::printf("  %s, %s: operator form %d iterations (residual %.2e), fused %d (%.2e)\n",
+                        setup == &kPhysical ? "physical" : "stiff", pre ? "multigrid" : "none", ro.iterations,
+                        ro.residual, rf.iterations, rf.residual);
+            EXPECT_TRUE(rf.converged);
+            EXPECT_LE(variationError(hf, pb.exact), 1e-6);
+            if (d == Device::Cpu) {
+                EXPECT_EQ(rf.iterations, ro.iterations);
+                EXPECT_EQ(rf.residual, ro.residual);
+                EXPECT_EQ(std::memcmp(ho.data(), hf.data(), sizeof(double) * ho.size()), 0);
+            } else {
+                EXPECT_NEAR(rf.iterations, ro.iterations, 2 + ro.iterations / 20);
+                EXPECT_LE(variationError(hf, ho), 1e-7);
+            }
+        }
+        KrylovOptions opt;
+        opt.tolerance = 1e-10;
+        Buffer<double> zero(d, sys.size()), x = Buffer<double>::fromHost(d, guess);
+        zero.zero();
+        const KrylovResult r0 = bicgstab(d, a.view(), zero, x, opt);
+        EXPECT_TRUE(r0.converged);
+        EXPECT_EQ(r0.iterations, 0);
+        for (double v : x.toHost()) ASSERT_EQ(v, 0.0);
+        Buffer<double> start = Buffer<double>::fromHost(d, pb.exact);
+        const KrylovResult r1 = bicgstab(d, a.view(), rhs, start, opt);
+        EXPECT_TRUE(r1.converged);
+        EXPECT_EQ(r1.iterations, 0);
+        EXPECT_EQ(start.toHost(), pb.exact);
+    }
+}
+
 // eq. (9) at MELP's amplification (the stiff case: hundreds of unpreconditioned iterations)
 // on spheres of 1 200 and 12 000 E points, with and without the multigrid preconditioner:
 // both meet the tolerance and give the same solution; the multigrid's iterations are fewer

@@ -247,4 +247,77 @@ void reduceThen(int64_t n, T identity, F f, Op op, Then then) {
     RIME_CUDA_DEBUG_SYNC();
 }
 
+// RowFoldReduceThen: rowFoldKernel's warp per row, over a grid of at most kRowFoldBlocks
+// blocks (rows strided by the grid's warps, so the partials stay few). Lane 0 of each warp
+// folds its rows' finish values in row order, the block folds its warps in warp order, and the
+// last block to finish folds the block partials (every thread a strided subsequence, then
+// foldSlice's shared-memory tree) and calls then(total). The order depends only on n.
+inline constexpr int64_t kRowFoldBlocks = 1024;
+
+template <typename T, typename U, typename Term, typename Op, typename Finish, typename UOp, typename Then>
+__global__ void rowFoldReduceThenKernel(int64_t n, const uint64_t* offsets, T identity, Term term, Op op,
+                                        Finish finish, U uIdentity, UOp uop, U* partial, unsigned* ticket,
+                                        Then then) {
+    constexpr int kWarps = kThreads / kRowLanes;
+    __shared__ alignas(U) unsigned char storage[sizeof(U) * kThreads];
+    __shared__ bool last;
+    U* shared = reinterpret_cast<U*>(storage);
+    const int lane = static_cast<int>(threadIdx.x) % kRowLanes;
+    const int warp = static_cast<int>(threadIdx.x) / kRowLanes;
+    const int64_t rowStride = static_cast<int64_t>(gridDim.x) * kWarps;
+    U mine = uIdentity;  // lane 0's fold of its warp's rows
+    // `row` is the same for every lane of a warp, so all 32 reach the shuffles.
+    for (int64_t row = static_cast<int64_t>(blockIdx.x) * kWarps + warp; row < n; row += rowStride) {
+        T acc = identity;
+        for (uint64_t k = offsets[row] + lane; k < offsets[row + 1]; k += kRowLanes) acc = op(acc, term(row, k));
+        for (int offset = kRowLanes / 2; offset > 0; offset /= 2) acc = op(acc, shuffleDown(acc, offset));
+        if (lane == 0) mine = uop(mine, finish(row, acc));
+    }
+    if (lane == 0) new (&shared[warp]) U(mine);
+    __syncthreads();
+    if (threadIdx.x == 0) {
+        U total = uIdentity;
+        for (int w = 0; w < kWarps; ++w) total = uop(total, shared[w]);
+        partial[blockIdx.x] = total;
+        __threadfence();  // the partial is visible to every block before the ticket counts it
+        last = atomicAdd(ticket, 1u) == gridDim.x - 1;
+    }
+    __syncthreads();
+    if (!last) return;
+    __threadfence();
+    U acc = uIdentity;
+    for (unsigned b = threadIdx.x; b < gridDim.x; b += kThreads) acc = uop(acc, loadFromL2(partial + b));
+    new (&shared[threadIdx.x]) U(acc);
+    __syncthreads();
+    for (int stride = kThreads / 2; stride > 0; stride /= 2) {
+        if (threadIdx.x < stride) shared[threadIdx.x] = uop(shared[threadIdx.x], shared[threadIdx.x + stride]);
+        __syncthreads();
+    }
+    if (threadIdx.x == 0) {
+        *ticket = 0;  // for the next reduction (kernels on the one stream do not overlap)
+        then(shared[0]);
+    }
+}
+
+template <typename T, typename Term, typename Op, typename Finish, typename U, typename UOp, typename Then>
+void rowFoldReduceThen(int64_t n, const uint64_t* offsets, T identity, Term term, Op op, Finish finish,
+                       U uIdentity, UOp uop, Then then) {
+    static_assert(sizeof(T) % sizeof(int) == 0, "RowFoldReduceThen shuffles the row totals as 32-bit words");
+    static_assert(std::is_trivially_copyable_v<U>, "RowFoldReduceThen passes U by value");
+    constexpr int64_t kWarps = kThreads / kRowLanes;
+    if (n <= 0) {
+        combinePartialsKernel<<<1, 1>>>(static_cast<const U*>(nullptr), 0, uIdentity, uop, then);
+    } else {
+        const int64_t wanted = (n + kWarps - 1) / kWarps;
+        const int64_t blocks = wanted < kRowFoldBlocks ? wanted : kRowFoldBlocks;
+        ScratchLease scratch(sizeof(U) * static_cast<size_t>(blocks));
+        U* partial = static_cast<U*>(scratch.data());
+        rowFoldReduceThenKernel<<<static_cast<unsigned>(blocks), kThreads>>>(
+            n, offsets, identity, term, op, finish, uIdentity, uop, partial, reductionTicket(), then);
+    }
+    ::rime::core::detail::countLaunch();
+    RIME_CUDA_CHECK(cudaGetLastError());
+    RIME_CUDA_DEBUG_SYNC();
+}
+
 }  // namespace rime::core::cuda
