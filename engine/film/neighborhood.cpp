@@ -23,8 +23,11 @@ Neighborhood findNeighbors(const spatial::HashGrid& sourceGrid, core::Span<const
     nb.offsets = core::Buffer<uint64_t>(dev, n + 1);
     uint64_t* offsets = nb.offsets.data();
     // On CUDA a warp per target where the sources are dense (E points among L: hundreds of
-    // neighbours each); the lists are the same either way.
-    const bool warpPerTarget = dev == core::Device::Cuda && grid.pointCount > 4 * n;
+    // neighbours each), or where the targets are too few to fill the GPU with a thread each
+    // (at 20k L, 1 200 E points and 20 000 L walking ~50 neighbours each: a thread per target
+    // left the search latency-bound, ncu, session 9); the lists are the same either way.
+    constexpr int64_t kFewTargets = 32768;
+    const bool warpPerTarget = dev == core::Device::Cuda && (grid.pointCount > 4 * n || n <= kFewTargets);
     if (warpPerTarget) {
         // (Only CUDA runs these kernels: forEachNeighborInWarp is a warp-wide call.)
         core::ParallelFor(dev, (n + 1) * kWarp, RIME_XPU_LAMBDA(int64_t t) {

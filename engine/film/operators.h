@@ -59,6 +59,52 @@ struct OperatorContext {
             f(b, t * (dw / r), length(d));
         }
     }
+
+    // forEachPair by a warp together (CUDA only; every lane of the warp calls it for the same
+    // target i with its own lane): the lanes take the neighbour list 32 at a time, and
+    // f(B, gradW, r3, rank) sees each contributing pair in one lane with its rank in
+    // forEachPair's order. Returns the target's pair count in every lane. Why: at a few
+    // thousand targets a thread walking its ~50 neighbours alone leaves the GPU latency-bound.
+    template <typename F>
+    RIME_XPU_INLINE uint32_t forEachPairInWarp(int64_t i, int lane, F&& f) const {
+#if !defined(__CUDA_ARCH__)
+        (void)i, (void)lane, (void)f;
+        return 0;
+#else
+        const core::Vec3f xa = targetP[i], na = targetN[i];
+        const unsigned below = (1u << lane) - 1u;
+        const uint64_t end = neighbors.end(i);
+        uint32_t count = 0;
+        for (uint64_t base = neighbors.begin(i); base < end; base += 32) {
+            const uint64_t k = base + static_cast<uint64_t>(lane);
+            bool hit = false;
+            uint32_t b = 0;
+            core::Vec3f gw{};
+            float r3 = 0.0f;
+            // forEachPair's tests, negated as written there (so NaNs pass the same ones)
+            if (k < end) {
+                b = neighbors.indices[k];
+                if (!(dot(na, source.N[b]) < minNormalDot)) {
+                    const core::Vec3f d = xa - source.P[b];
+                    const core::Vec3f t = d - na * dot(d, na);
+                    const float r = length(t);
+                    if (r > 0.0f) {
+                        const float dw = QuinticKernel::dw2(r, radius);
+                        if (!(dw == 0.0f)) {
+                            hit = true;
+                            gw = t * (dw / r);
+                            r3 = length(d);
+                        }
+                    }
+                }
+            }
+            const unsigned mask = __ballot_sync(0xFFFFFFFFu, hit);
+            if (hit) f(b, gw, r3, count + static_cast<uint32_t>(__popc(mask & below)));
+            count += static_cast<uint32_t>(__popc(mask));
+        }
+        return count;
+#endif
+    }
 };
 
 // Values and sums in T (float, or double for the Krylov solve, whose

@@ -8,8 +8,27 @@ namespace rime::film {
 namespace {
 
 // Free functions: nvcc's extended lambdas cannot live in constructors.
+//
+// On CUDA a warp per target where the targets are few (E at 20k L: 1 200 targets walking ~50
+// neighbours each, a thread per target left both passes latency-bound: ncu, session 9); the
+// table is the same either way.
+constexpr int64_t kWarp = 32;
+constexpr int64_t kFewTargets = 32768;
+
+bool warpPerTarget(core::Device device, int64_t n) { return device == core::Device::Cuda && n <= kFewTargets; }
+
 void countPairs(core::Device device, const OperatorContext c, uint64_t* count) {
     const int64_t n = c.targetCount;
+    if (warpPerTarget(device, n)) {
+        core::ParallelFor(device, (n + 1) * kWarp, RIME_XPU_LAMBDA(int64_t t) {
+            const int64_t i = t / kWarp;
+            const int lane = static_cast<int>(t % kWarp);
+            uint32_t k = 0;
+            if (i < n) k = c.forEachPairInWarp(i, lane, [](uint32_t, const core::Vec3f&, float, uint32_t) {});
+            if (lane == 0) count[i] = k;
+        });
+        return;
+    }
     core::ParallelFor(device, n + 1, RIME_XPU_LAMBDA(int64_t i) {
         uint64_t k = 0;
         if (i < n) c.forEachPair(i, [&](uint32_t, const core::Vec3f&, float) { ++k; });
@@ -17,17 +36,37 @@ void countPairs(core::Device device, const OperatorContext c, uint64_t* count) {
     });
 }
 
+// One pair's entries; the Laplacian weight is the expression laplacianAt evaluates, so cached
+// and uncached sums agree bit for bit.
+RIME_XPU_INLINE void storePair(const OperatorContext& c, const core::Vec3f& xa, uint64_t k, uint32_t b,
+                               const core::Vec3f& gw, float r3, uint32_t* source, core::Vec3f* gradW,
+                               core::Vec3f* gradWSource, float* lap) {
+    source[k] = b;
+    gradW[k] = gw;
+    gradWSource[k] = gradWInSourcePlane(c, xa, b);
+    lap[k] = c.source.area[b] * 2.0f * length(gw) / r3;
+}
+
 void fillPairs(core::Device device, const OperatorContext c, const uint64_t* offsets,
                uint32_t* source, core::Vec3f* gradW, core::Vec3f* gradWSource, float* lap) {
-    core::ParallelFor(device, c.targetCount, RIME_XPU_LAMBDA(int64_t i) {
+    const int64_t n = c.targetCount;
+    if (warpPerTarget(device, n)) {
+        core::ParallelFor(device, n * kWarp, RIME_XPU_LAMBDA(int64_t t) {
+            const int64_t i = t / kWarp;
+            const uint64_t first = offsets[i];
+            const core::Vec3f xa = c.targetP[i];
+            c.forEachPairInWarp(i, static_cast<int>(t % kWarp),
+                                [&](uint32_t b, const core::Vec3f& gw, float r3, uint32_t rank) {
+                                    storePair(c, xa, first + rank, b, gw, r3, source, gradW, gradWSource, lap);
+                                });
+        });
+        return;
+    }
+    core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t i) {
         uint64_t k = offsets[i];
         const core::Vec3f xa = c.targetP[i];
         c.forEachPair(i, [&](uint32_t b, const core::Vec3f& gw, float r3) {
-            source[k] = b;
-            gradW[k] = gw;
-            gradWSource[k] = gradWInSourcePlane(c, xa, b);
-            // The expression laplacianAt evaluates, so cached and uncached sums agree bit for bit.
-            lap[k] = c.source.area[b] * 2.0f * length(gw) / r3;
+            storePair(c, xa, k, b, gw, r3, source, gradW, gradWSource, lap);
             ++k;
         });
     });

@@ -58,51 +58,67 @@ void launch(int64_t n, F f) {
     RIME_CUDA_DEBUG_SYNC();
 }
 
-// One CUDA block folds one kBlock-sized slice of the input (the same slices
-// as the CPU backend); each thread folds a strided subsequence, then a fixed
-// shared-memory tree combines the threads. The order depends only on n, so
-// the result is the same on every run (but is not the CPU's serial order).
-// The block's fold of its slice, in shared[0] for every thread of the block on return.
-template <int BlockElems, typename T, typename F, typename Op>
-__device__ inline void foldSlice(int64_t n, T identity, F& f, Op& op, T* shared) {
-    const int64_t base = static_cast<int64_t>(blockIdx.x) * BlockElems;
-    T acc = identity;
-    for (int k = threadIdx.x; k < BlockElems; k += kThreads) {
-        const int64_t i = base + k;
-        if (i < n) acc = op(acc, f(i));
-    }
-    new (&shared[threadIdx.x]) T(acc);
+// Reductions: a grid of at most kMaxReduceBlocks blocks strides over the input (element i to
+// thread i mod the grid's threads, so a few thousand elements still get a thread each: an f
+// that walks a neighbour list would otherwise leave a handful of blocks serial); each thread
+// folds its elements in order, a fixed shared-memory tree combines the block's threads, and
+// the block partials are folded by foldPartials' fixed order. The order depends only on n, so
+// the result is the same on every run (but is not the CPU's: its slices are kBlock long).
+inline constexpr int64_t kMaxReduceBlocks = 1024;
+
+inline int64_t reduceBlocks(int64_t n, const char*) {
+    const int64_t wanted = (n + kThreads - 1) / kThreads;
+    return wanted < kMaxReduceBlocks ? wanted : kMaxReduceBlocks;
+}
+
+// shared[0..kThreads) folded by the tree (stride kThreads/2, ..., 1), into shared[0].
+template <typename T, typename Op>
+__device__ inline void foldShared(T* shared, Op& op) {
     __syncthreads();
     for (int stride = kThreads / 2; stride > 0; stride /= 2) {
-        if (threadIdx.x < stride)
-            shared[threadIdx.x] = op(shared[threadIdx.x], shared[threadIdx.x + stride]);
+        if (threadIdx.x < stride) shared[threadIdx.x] = op(shared[threadIdx.x], shared[threadIdx.x + stride]);
         __syncthreads();
     }
 }
 
-template <int BlockElems, typename T, typename F, typename Op>
+// The block's fold of its elements, in shared[0] for every thread of the block on return.
+template <typename T, typename F, typename Op>
+__device__ inline void foldStrided(int64_t n, T identity, F& f, Op& op, T* shared) {
+    const int64_t stride = static_cast<int64_t>(gridDim.x) * kThreads;
+    T acc = identity;
+    for (int64_t i = static_cast<int64_t>(blockIdx.x) * kThreads + threadIdx.x; i < n; i += stride)
+        acc = op(acc, f(i));
+    new (&shared[threadIdx.x]) T(acc);
+    foldShared(shared, op);
+}
+
+template <typename T, typename F, typename Op>
 __global__ void reduceKernel(int64_t n, T identity, F f, Op op, T* partial) {
     // Raw storage: a __shared__ T would need T to have a trivial default
     // constructor, which user structs with member initialisers lack.
     __shared__ alignas(T) unsigned char storage[sizeof(T) * kThreads];
     T* shared = reinterpret_cast<T*>(storage);
-    foldSlice<BlockElems>(n, identity, f, op, shared);
+    foldStrided(n, identity, f, op, shared);
     if (threadIdx.x == 0) partial[blockIdx.x] = shared[0];
 }
 
-inline constexpr int64_t kReduceElems = 4096;  // == core::kBlock, the CPU backend's slices
-
-inline int64_t reduceBlocks(int64_t n, const char* primitive) {
-    const int64_t blocks = (n + kReduceElems - 1) / kReduceElems;
-    if (blocks > INT_MAX) throw CudaError(std::string(primitive) + ": input too large for one grid");
-    return blocks;
+// The block partials' fold: lane t folds partials t, t + kThreads, ... in order, then
+// foldShared's tree. The host (reduce) and the last block (reduceThen) fold in this one order,
+// so both give the same bits.
+template <typename T, typename Op>
+T foldPartialsOnHost(const std::vector<T>& partial, T identity, Op op) {
+    std::vector<T> lanes(static_cast<size_t>(kThreads), identity);
+    for (size_t b = 0; b < partial.size(); ++b) lanes[b % kThreads] = op(lanes[b % kThreads], partial[b]);
+    for (int stride = kThreads / 2; stride > 0; stride /= 2)
+        for (int t = 0; t < stride; ++t) lanes[t] = op(lanes[t], lanes[t + stride]);
+    return lanes[0];
 }
 
-// One partial per kReduceElems slice into partial[0, blocks).
+// One partial per block into partial[0, blocks).
 template <typename T, typename F, typename Op>
 void launchPartials(int64_t n, int64_t blocks, T identity, F f, Op op, T* partial) {
     if (blocks == 0) return;
-    reduceKernel<kReduceElems><<<static_cast<unsigned>(blocks), kThreads>>>(n, identity, f, op, partial);
+    reduceKernel<<<static_cast<unsigned>(blocks), kThreads>>>(n, identity, f, op, partial);
     ::rime::core::detail::countLaunch();
     RIME_CUDA_CHECK(cudaGetLastError());
 }
@@ -121,9 +137,7 @@ T reduce(int64_t n, T identity, F f, Op op) {
         RIME_CUDA_CHECK(cudaMemcpy(host.data(), partial, sizeof(T) * host.size(),
                                    cudaMemcpyDeviceToHost));
     }
-    T total = identity;
-    for (const T& p : host) total = op(total, p);  // block order, as on the CPU
-    return total;
+    return foldPartialsOnHost(host, identity, op);
 }
 
 // RowFold: one warp per row. Lane l folds the row's terms l, l + 32, ...; the 32 lane totals
@@ -179,13 +193,10 @@ void rowFold(int64_t n, const uint64_t* offsets, T identity, Term term, Op op, F
     RIME_CUDA_DEBUG_SYNC();
 }
 
-// The partials in block order by one thread (the host fold of reduce(), on the device), then
-// then(total) in that thread.
-template <typename T, typename Op, typename Then>
-__global__ void combinePartialsKernel(const T* partial, int64_t blocks, T identity, Op op, Then then) {
-    T total = identity;
-    for (int64_t b = 0; b < blocks; ++b) total = op(total, partial[b]);
-    then(total);
+// then(identity) for an empty input.
+template <typename T, typename Then>
+__global__ void thenOfIdentityKernel(T identity, Then then) {
+    then(identity);
 }
 
 // A partial written by another block of this kernel, read past the (non-coherent) L1 cache.
@@ -203,27 +214,40 @@ __device__ inline T loadFromL2(const T* p) {
     return *reinterpret_cast<const T*>(out);
 }
 
-// reduceKernel, then the last block to finish folds the partials in block order (the fold of
-// combinePartialsKernel, so the same bits) and calls then(total): one launch, no second
-// kernel waiting on the first.
-template <int BlockElems, typename T, typename F, typename Op, typename Then>
-__global__ void reduceThenKernel(int64_t n, T identity, F f, Op op, T* partial, unsigned* ticket, Then then) {
-    __shared__ alignas(T) unsigned char storage[sizeof(T) * kThreads];
-    __shared__ bool last;
-    T* shared = reinterpret_cast<T*>(storage);
-    foldSlice<BlockElems>(n, identity, f, op, shared);
+// After each block stored its partial: the block that finishes last (a ticket counts them)
+// folds all partials in foldPartialsOnHost's order and calls then(total) in one thread.
+// Returns in every other block. `last` is block-shared.
+template <typename T, typename Op, typename Then>
+__device__ inline void lastBlockFolds(T* partial, unsigned* ticket, T identity, Op& op, Then& then, T* shared,
+                                      bool& last) {
     if (threadIdx.x == 0) {
-        partial[blockIdx.x] = shared[0];
         __threadfence();  // the partial is visible to every block before the ticket counts it
         last = atomicAdd(ticket, 1u) == gridDim.x - 1;
     }
     __syncthreads();
-    if (!last || threadIdx.x != 0) return;
+    if (!last) return;
     __threadfence();
-    T total = identity;
-    for (unsigned b = 0; b < gridDim.x; ++b) total = op(total, loadFromL2(partial + b));
-    *ticket = 0;  // for the next reduction (kernels on the one stream do not overlap)
-    then(total);
+    T acc = identity;
+    for (unsigned b = threadIdx.x; b < gridDim.x; b += kThreads) acc = op(acc, loadFromL2(partial + b));
+    __syncthreads();  // every thread is done with `shared` (it held this block's fold)
+    new (&shared[threadIdx.x]) T(acc);
+    foldShared(shared, op);
+    if (threadIdx.x == 0) {
+        *ticket = 0;  // for the next reduction (kernels on the one stream do not overlap)
+        then(shared[0]);
+    }
+}
+
+// reduceKernel, then the last block to finish folds the partials (reduce()'s order, so the
+// same bits) and calls then(total): one launch, no second kernel waiting on the first.
+template <typename T, typename F, typename Op, typename Then>
+__global__ void reduceThenKernel(int64_t n, T identity, F f, Op op, T* partial, unsigned* ticket, Then then) {
+    __shared__ alignas(T) unsigned char storage[sizeof(T) * kThreads];
+    __shared__ bool last;
+    T* shared = reinterpret_cast<T*>(storage);
+    foldStrided(n, identity, f, op, shared);
+    if (threadIdx.x == 0) partial[blockIdx.x] = shared[0];
+    lastBlockFolds(partial, ticket, identity, op, then, shared, last);
 }
 
 // reduce() with the total handed to then() on the device and no wait: the host goes on
@@ -235,12 +259,12 @@ void reduceThen(int64_t n, T identity, F f, Op op, Then then) {
     static_assert(std::is_trivially_copyable_v<T>, "reduceThen passes T by value");
     const int64_t blocks = reduceBlocks(n, "ReduceThen");
     if (blocks == 0) {
-        combinePartialsKernel<<<1, 1>>>(static_cast<const T*>(nullptr), 0, identity, op, then);
+        thenOfIdentityKernel<<<1, 1>>>(identity, then);
     } else {
         ScratchLease scratch(sizeof(T) * static_cast<size_t>(blocks));
         T* partial = static_cast<T*>(scratch.data());
-        reduceThenKernel<kReduceElems><<<static_cast<unsigned>(blocks), kThreads>>>(n, identity, f, op, partial,
-                                                                                   reductionTicket(), then);
+        reduceThenKernel<<<static_cast<unsigned>(blocks), kThreads>>>(n, identity, f, op, partial,
+                                                                    reductionTicket(), then);
     }
     ::rime::core::detail::countLaunch();
     RIME_CUDA_CHECK(cudaGetLastError());
@@ -250,8 +274,8 @@ void reduceThen(int64_t n, T identity, F f, Op op, Then then) {
 // RowFoldReduceThen: rowFoldKernel's warp per row, over a grid of at most kRowFoldBlocks
 // blocks (rows strided by the grid's warps, so the partials stay few). Lane 0 of each warp
 // folds its rows' finish values in row order, the block folds its warps in warp order, and the
-// last block to finish folds the block partials (every thread a strided subsequence, then
-// foldSlice's shared-memory tree) and calls then(total). The order depends only on n.
+// last block to finish folds the block partials (lastBlockFolds) and calls then(total). The
+// order depends only on n.
 inline constexpr int64_t kRowFoldBlocks = 1024;
 
 template <typename T, typename U, typename Term, typename Op, typename Finish, typename UOp, typename Then>
@@ -279,24 +303,8 @@ __global__ void rowFoldReduceThenKernel(int64_t n, const uint64_t* offsets, T id
         U total = uIdentity;
         for (int w = 0; w < kWarps; ++w) total = uop(total, shared[w]);
         partial[blockIdx.x] = total;
-        __threadfence();  // the partial is visible to every block before the ticket counts it
-        last = atomicAdd(ticket, 1u) == gridDim.x - 1;
     }
-    __syncthreads();
-    if (!last) return;
-    __threadfence();
-    U acc = uIdentity;
-    for (unsigned b = threadIdx.x; b < gridDim.x; b += kThreads) acc = uop(acc, loadFromL2(partial + b));
-    new (&shared[threadIdx.x]) U(acc);
-    __syncthreads();
-    for (int stride = kThreads / 2; stride > 0; stride /= 2) {
-        if (threadIdx.x < stride) shared[threadIdx.x] = uop(shared[threadIdx.x], shared[threadIdx.x + stride]);
-        __syncthreads();
-    }
-    if (threadIdx.x == 0) {
-        *ticket = 0;  // for the next reduction (kernels on the one stream do not overlap)
-        then(shared[0]);
-    }
+    lastBlockFolds(partial, ticket, uIdentity, uop, then, shared, last);
 }
 
 template <typename T, typename Term, typename Op, typename Finish, typename U, typename UOp, typename Then>
@@ -306,7 +314,7 @@ void rowFoldReduceThen(int64_t n, const uint64_t* offsets, T identity, Term term
     static_assert(std::is_trivially_copyable_v<U>, "RowFoldReduceThen passes U by value");
     constexpr int64_t kWarps = kThreads / kRowLanes;
     if (n <= 0) {
-        combinePartialsKernel<<<1, 1>>>(static_cast<const U*>(nullptr), 0, uIdentity, uop, then);
+        thenOfIdentityKernel<<<1, 1>>>(uIdentity, then);
     } else {
         const int64_t wanted = (n + kWarps - 1) / kWarps;
         const int64_t blocks = wanted < kRowFoldBlocks ? wanted : kRowFoldBlocks;
