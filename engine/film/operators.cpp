@@ -40,7 +40,10 @@ void surfaceGradient(core::Device d, const OperatorContext& c, core::Span<const 
     const float* q = qSource.data();
     const float* qa = qTarget.data();
     Vec3f* o = out.data();
-    core::ParallelFor(d, c.targetCount, RIME_XPU_LAMBDA(int64_t i) { o[i] = gradientAt(c, i, qa[i], q); });
+    core::WarpRows(d, c.targetCount, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
+        const Vec3f g = gradientAt(c, i, qa[i], q, lane, lanes);
+        if (lane == 0) o[i] = g;
+    });
 }
 
 void surfaceDivergence(core::Device d, const OperatorContext& c, core::Span<const Vec3f> wSource,
@@ -49,7 +52,10 @@ void surfaceDivergence(core::Device d, const OperatorContext& c, core::Span<cons
     const Vec3f* w = wSource.data();
     const Vec3f* wa = wTarget.data();
     float* o = out.data();
-    core::ParallelFor(d, c.targetCount, RIME_XPU_LAMBDA(int64_t i) { o[i] = divergenceAt(c, i, wa[i], w); });
+    core::WarpRows(d, c.targetCount, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
+        const float div = divergenceAt(c, i, wa[i], w, lane, lanes);
+        if (lane == 0) o[i] = div;
+    });
 }
 
 void surfaceLaplacian(core::Device d, const OperatorContext& c, core::Span<const float> qSource,
@@ -58,7 +64,10 @@ void surfaceLaplacian(core::Device d, const OperatorContext& c, core::Span<const
     const float* q = qSource.data();
     const float* qa = qTarget.data();
     float* o = out.data();
-    core::ParallelFor(d, c.targetCount, RIME_XPU_LAMBDA(int64_t i) { o[i] = laplacianAt(c, i, qa[i], q); });
+    core::WarpRows(d, c.targetCount, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
+        const float lap = laplacianAt(c, i, qa[i], q, lane, lanes);
+        if (lane == 0) o[i] = lap;
+    });
 }
 
 }  // namespace rime::film

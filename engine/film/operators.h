@@ -19,6 +19,7 @@
 #include "core/device.h"
 #include "core/span.h"
 #include "core/vec.h"
+#include "core/warp.h"
 #include "core/xpu.h"
 #include "film/kernel.h"
 #include "film/neighborhood.h"
@@ -46,8 +47,16 @@ struct OperatorContext {
     // where r3 = |x_A - x_B|.
     template <typename F>
     RIME_XPU_INLINE void forEachPair(int64_t i, F&& f) const {
+        forEachPairOfLane(i, 0, 1, f);
+    }
+
+    // The pairs that lane `lane` of `lanes` takes (k = begin + lane, step lanes; core::WarpRows):
+    // with 1 lane, forEachPair.
+    template <typename F>
+    RIME_XPU_INLINE void forEachPairOfLane(int64_t i, int lane, int lanes, F&& f) const {
         const core::Vec3f xa = targetP[i], na = targetN[i];
-        for (uint64_t k = neighbors.begin(i); k < neighbors.end(i); ++k) {
+        for (uint64_t k = neighbors.begin(i) + static_cast<uint64_t>(lane); k < neighbors.end(i);
+             k += static_cast<uint64_t>(lanes)) {
             const uint32_t b = neighbors.indices[k];
             if (dot(na, source.N[b]) < minNormalDot) continue;
             const core::Vec3f d = xa - source.P[b];
@@ -110,28 +119,32 @@ struct OperatorContext {
 // Values and sums in T (float, or double for the Krylov solve, whose
 // attainable residual is bounded by the matvec's rounding); the kernel
 // geometry is float either way.
+//
+// Each takes an optional (lane, lanes) for core::WarpRows: the lane sums its share of the pairs
+// and core::WarpSum adds the lanes (every lane gets the total); the default is the serial sum.
 template <typename T>
-RIME_XPU_INLINE core::Vec3<T> gradientAt(const OperatorContext& c, int64_t i, T qa, const T* q) {
+RIME_XPU_INLINE core::Vec3<T> gradientAt(const OperatorContext& c, int64_t i, T qa, const T* q, int lane = 0,
+                                         int lanes = 1) {
     core::Vec3<T> g{};
-    c.forEachPair(i, [&](uint32_t b, const core::Vec3f& gw, float) {
+    c.forEachPairOfLane(i, lane, lanes, [&](uint32_t b, const core::Vec3f& gw, float) {
         const T s = static_cast<T>(c.source.area[b]) * (q[b] - qa);
         g += core::Vec3<T>{gw.x * s, gw.y * s, gw.z * s};
     });
-    return g;
+    return core::WarpSum(g, lanes);
 }
 
 template <typename T>
 RIME_XPU_INLINE T divergenceAt(const OperatorContext& c, int64_t i, const core::Vec3<T>& wa,
-                               const core::Vec3<T>* w) {
+                               const core::Vec3<T>* w, int lane = 0, int lanes = 1) {
     T div = 0;
-    c.forEachPair(i, [&](uint32_t b, const core::Vec3f& gw, float) {
+    c.forEachPairOfLane(i, lane, lanes, [&](uint32_t b, const core::Vec3f& gw, float) {
         const core::Vec3f nf = c.source.N[b];
         const core::Vec3<T> nb{nf.x, nf.y, nf.z};
         core::Vec3<T> dw = w[b] - wa;
         dw -= nb * dot(dw, nb);  // T_B
         div += static_cast<T>(c.source.area[b]) * (dw.x * gw.x + dw.y * gw.y + dw.z * gw.z);
     });
-    return div;
+    return core::WarpSum(div, lanes);
 }
 
 // gradW(B,A) in B's tangent plane, for adjointDivergenceAt (zero where B's projection of
@@ -170,12 +183,13 @@ RIME_XPU_INLINE T adjointDivergenceAt(const OperatorContext& c, int64_t i, const
 }
 
 template <typename T>
-RIME_XPU_INLINE T laplacianAt(const OperatorContext& c, int64_t i, T qa, const T* q) {
+RIME_XPU_INLINE T laplacianAt(const OperatorContext& c, int64_t i, T qa, const T* q, int lane = 0,
+                              int lanes = 1) {
     T lap = 0;
-    c.forEachPair(i, [&](uint32_t b, const core::Vec3f& gw, float r3) {
+    c.forEachPairOfLane(i, lane, lanes, [&](uint32_t b, const core::Vec3f& gw, float r3) {
         lap += static_cast<T>(c.source.area[b] * 2.0f * length(gw) / r3) * (q[b] - qa);
     });
-    return lap;
+    return core::WarpSum(lap, lanes);
 }
 
 // Operators on one set, targets = sources (fields on L at L, on E at E, ...).

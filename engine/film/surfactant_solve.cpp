@@ -30,14 +30,17 @@ void surfactantCoefficients(core::Device d, const OperatorContext& c, core::Span
     Vec3d* gt = gT.data();
     const float* gs = gammaStar.data();
     const double kappa = params.kappa(), dt = params.dt;
-    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
-        gie[i] = gradientAt<double>(c, i, ie[i], ie);
-        gt[i] = gradientAt<double>(c, i, tt[i], tt);
-    });
-    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
-        const double lapT = laplacianAt<double>(c, i, tt[i], tt);
-        c0[i] = kappa * (dot(gie[i], gt[i]) + ie[i] * lapT) - 1.0 / (dt * gs[i]);
-        b[i] = (gie[i] * tt[i] + gt[i] * (2.0 * ie[i])) * kappa;
+    // One warp per row on CUDA (core::WarpRows): the gradients, then T's Laplacian, and the
+    // coefficients from them (the serial row sums on the CPU).
+    core::WarpRows(d, n, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
+        const Vec3d gi = gradientAt<double>(c, i, ie[i], ie, lane, lanes);
+        const Vec3d g = gradientAt<double>(c, i, tt[i], tt, lane, lanes);
+        const double lapT = laplacianAt<double>(c, i, tt[i], tt, lane, lanes);
+        if (lane != 0) return;
+        gie[i] = gi;
+        gt[i] = g;
+        c0[i] = kappa * (dot(gi, g) + ie[i] * lapT) - 1.0 / (dt * gs[i]);
+        b[i] = (gi * tt[i] + g * (2.0 * ie[i])) * kappa;
         k[i] = kappa * tt[i] * ie[i];
     });
 }
@@ -137,9 +140,10 @@ core::Buffer<double> SurfactantSystem::rhs(core::Span<const Vec3f> velocity,
     const OperatorContext c = mC;
     const double dt = mParams.dt, rho = mParams.density;
     double* o = out.data();
-    core::ParallelFor(mDevice, n, RIME_XPU_LAMBDA(int64_t i) {
-        o[i] = divergenceAt<double>(c, i, ud[i], ud) - 1.0 / dt +
-               dt / rho * divergenceAt<double>(c, i, fd[i], fd);
+    core::WarpRows(mDevice, n, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
+        const double du = divergenceAt<double>(c, i, ud[i], ud, lane, lanes);
+        const double df = divergenceAt<double>(c, i, fd[i], fd, lane, lanes);
+        if (lane == 0) o[i] = du - 1.0 / dt + dt / rho * df;
     });
     return out;
 }

@@ -32,9 +32,10 @@ void marangoniUpdate(core::Device d, const OperatorContext c, const double* gamm
                      const float* gammaStar, const float* eta, const Vec3f* uStar, const Vec3f* force,
                      FilmParams p, double dt, Vec3f* out) {
     const double k1 = p.marangoniStiffness(), rho = p.density;
-    core::ParallelFor(d, c.targetCount, RIME_XPU_LAMBDA(int64_t i) {
-        const Vec3d gG = gradientAt<double>(c, i, gamma[i], gamma);
-        const Vec3d gT = gradientAt<double>(c, i, T[i], T);
+    core::WarpRows(d, c.targetCount, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
+        const Vec3d gG = gradientAt<double>(c, i, gamma[i], gamma, lane, lanes);
+        const Vec3d gT = gradientAt<double>(c, i, T[i], T, lane, lanes);
+        if (lane != 0) return;
         const Vec3d m = (gG * T[i] + gT * static_cast<double>(gammaStar[i])) * (dt * k1 / eta[i]);
         const Vec3f fi = force[i];
         Vec3d u{uStar[i].x - m.x + dt * fi.x / rho, uStar[i].y - m.y + dt * fi.y / rho,
@@ -52,15 +53,19 @@ void toDouble(core::Device d, int64_t n, const float* in, double* out) {
 
 void maxDefiniteness(core::Device d, const OperatorContext c, const double* invEta, const double* T,
                      const float* gammaStar, double k1, double* out) {
+    // The rows' rates a warp each (core::WarpRows), then their maximum.
+    core::Buffer<double> rateBuf(d, c.targetCount);
+    double* rate = rateBuf.data();
+    core::WarpRows(d, c.targetCount, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
+        const Vec3d gi = gradientAt<double>(c, i, invEta[i], invEta, lane, lanes);
+        const Vec3d gt = gradientAt<double>(c, i, T[i], T, lane, lanes);
+        const double lapT = laplacianAt<double>(c, i, T[i], T, lane, lanes);
+        if (lane != 0) return;
+        const double x = (dot(gi, gt) + invEta[i] * lapT) * k1 * gammaStar[i];
+        rate[i] = x > 0.0 ? x : 0.0;
+    });
     core::ReduceInto(
-        d, c.targetCount, 0.0,
-        RIME_XPU_LAMBDA(int64_t i)->double {
-            const Vec3d gi = gradientAt<double>(c, i, invEta[i], invEta);
-            const Vec3d gt = gradientAt<double>(c, i, T[i], T);
-            const double lapT = laplacianAt<double>(c, i, T[i], T);
-            const double x = (dot(gi, gt) + invEta[i] * lapT) * k1 * gammaStar[i];
-            return x > 0.0 ? x : 0.0;
-        },
+        d, c.targetCount, 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return rate[i]; },
         RIME_XPU_LAMBDA(double a, double b)->double { return a > b ? a : b; }, out);
 }
 

@@ -1,0 +1,74 @@
+// A row's work split over the lanes of one CUDA warp, in one source for both devices.
+//
+//   WarpRows(device, n, f)   f(i, lane, lanes) for every row i in [0, n)
+//   WarpSum(value, lanes)    the sum of the lanes' values, in every lane
+//
+// On CUDA a warp takes each row (lanes = 32: every lane of the warp calls f for the same i, so
+// all of them reach WarpSum's shuffles); on the CPU f runs once per row with lane 0 of 1 lane,
+// where a loop "k = begin + lane; k < end; k += lanes" is the plain loop and WarpSum returns its
+// argument: the CPU's bits are those of the serial row loop. Why: at a few thousand rows (E at
+// 20k L) a thread walking a row's ~50 neighbours alone leaves the GPU latency-bound.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+
+#include "parallel.h"
+#include "xpu.h"
+
+namespace rime::core {
+
+inline constexpr int kWarpLanes = 32;
+
+namespace detail {
+
+template <typename F>
+struct WarpRowThunk {
+    F f;
+    RIME_XPU_INLINE void operator()(int64_t t) const {
+        f(t / kWarpLanes, static_cast<int>(t % kWarpLanes), kWarpLanes);
+    }
+};
+
+#if defined(__CUDA_ARCH__)
+template <typename T>
+__device__ inline T shuffleWords(const T& value, int lane, bool down) {
+    static_assert(sizeof(T) % sizeof(int) == 0, "shuffled as 32-bit words");
+    int words[sizeof(T) / sizeof(int)];
+    memcpy(words, &value, sizeof(T));
+    for (int w = 0; w < static_cast<int>(sizeof(T) / sizeof(int)); ++w)
+        words[w] = down ? __shfl_down_sync(0xffffffffu, words[w], lane) : __shfl_sync(0xffffffffu, words[w], lane);
+    T out;
+    memcpy(&out, words, sizeof(T));
+    return out;
+}
+#endif
+
+}  // namespace detail
+
+template <typename F>
+void WarpRows(Device device, int64_t n, F f) {
+    if (n <= 0) return;
+    if (device == Device::Cuda) {
+        ParallelFor(device, n * kWarpLanes, detail::WarpRowThunk<F>{f});
+        return;
+    }
+    ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t i) { f(i, 0, 1); });
+}
+
+// A fixed shuffle tree (lane l with l + 16, then + 8, ..., + 1), then lane 0's total to every lane.
+template <typename T>
+RIME_XPU_INLINE T WarpSum(T value, int lanes) {
+#if defined(__CUDA_ARCH__)
+    if (lanes > 1) {
+        for (int offset = kWarpLanes / 2; offset > 0; offset /= 2)
+            value = value + detail::shuffleWords(value, offset, true);
+        value = detail::shuffleWords(value, 0, false);
+    }
+#else
+    (void)lanes;
+#endif
+    return value;
+}
+
+}  // namespace rime::core
