@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/warp.h"
 #include "film/height_fit.h"
 #include "film/kernel.h"
 #include "film/small_linalg.h"
@@ -10,6 +11,16 @@ namespace rime::film {
 
 using core::Vec3d;
 using core::Vec3f;
+
+// The six entries of a symmetric 3 x 3 covariance (00, 01, 02, 11, 12, 22), summable by lanes.
+struct Covariance {
+    double c[6] = {};
+    RIME_XPU_INLINE Covariance operator+(const Covariance& o) const {
+        Covariance s;
+        for (int k = 0; k < 6; ++k) s.c[k] = c[k] + o.c[k];
+        return s;
+    }
+};
 
 void fitSurfaceFrames(core::Device device, core::Span<const Vec3f> positions, const Neighborhood& self,
                       core::Span<Vec3f> normals, core::Span<Vec3f> tangent,
@@ -23,34 +34,40 @@ void fitSurfaceFrames(core::Device device, core::Span<const Vec3f> positions, co
     Vec3f* N = normals.data();
     Vec3f* T = tangent.size() == n ? tangent.data() : nullptr;
     float* H = curvature.size() == n ? curvature.data() : nullptr;
-    core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t i) {
+    // A warp per point on CUDA (core::WarpRows): each sum over the neighbours split over the
+    // lanes, every lane then holding the totals and the same fit; lane 0 writes.
+    core::WarpRows(device, n, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
         const Vec3f xa = P[i];
         const double ih = 1.0 / h;
+        const uint64_t first = nb.begin(i) + static_cast<uint64_t>(lane), step = static_cast<uint64_t>(lanes);
         // Weighted centroid and covariance, in units of h about x_A.
-        double sw = 0, cx = 0, cy = 0, cz = 0;
-        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+        core::Vec3d centroid{};
+        double sw = 0;
+        for (uint64_t k = first; k < nb.end(i); k += step) {
             const Vec3f d = P[nb.indices[k]] - xa;
             const float w = QuinticKernel::shape(length(d) / h);
             sw += w;
-            cx += w * d.x * ih;
-            cy += w * d.y * ih;
-            cz += w * d.z * ih;
+            centroid.x += w * d.x * ih;
+            centroid.y += w * d.y * ih;
+            centroid.z += w * d.z * ih;
         }
-        cx /= sw;
-        cy /= sw;
-        cz /= sw;
-        double c00 = 0, c01 = 0, c02 = 0, c11 = 0, c12 = 0, c22 = 0;
-        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+        sw = core::WarpSum(sw, lanes);
+        centroid = core::WarpSum(centroid, lanes);
+        const double cx = centroid.x / sw, cy = centroid.y / sw, cz = centroid.z / sw;
+        Covariance cov;
+        for (uint64_t k = first; k < nb.end(i); k += step) {
             const Vec3f d = P[nb.indices[k]] - xa;
             const double w = QuinticKernel::shape(length(d) / h);
             const double x = d.x * ih - cx, y = d.y * ih - cy, z = d.z * ih - cz;
-            c00 += w * x * x;
-            c01 += w * x * y;
-            c02 += w * x * z;
-            c11 += w * y * y;
-            c12 += w * y * z;
-            c22 += w * z * z;
+            cov.c[0] += w * x * x;
+            cov.c[1] += w * x * y;
+            cov.c[2] += w * x * z;
+            cov.c[3] += w * y * y;
+            cov.c[4] += w * y * z;
+            cov.c[5] += w * z * z;
         }
+        cov = core::WarpSum(cov, lanes);
+        const double c00 = cov.c[0], c01 = cov.c[1], c02 = cov.c[2], c11 = cov.c[3], c12 = cov.c[4], c22 = cov.c[5];
         Vec3d e = smallestEigenvector(c00, c01, c02, c11, c12, c22);
         const Vec3f hint = N[i];
         if (e.x * hint.x + e.y * hint.y + e.z * hint.z < 0.0) e = -e;
@@ -60,7 +77,8 @@ void fitSurfaceFrames(core::Device device, core::Span<const Vec3f> positions, co
         orthonormalBasis(nn, &t1, &t2);
 
         // Quadratic height field w(u, v) in the PCA frame, coordinates in h.
-        const HeightFit fit = fitHeight(xa, t1, t2, nn, P, nb.indices, nb.begin(i), nb.end(i), h);
+        const HeightFit fit = fitHeight(xa, t1, t2, nn, P, nb.indices, nb.begin(i), nb.end(i), h, lane, lanes);
+        if (lane != 0) return;
         float meanCurvature = 0.0f;
         if (fit.ok) {
             const double* b = fit.c;
@@ -91,27 +109,17 @@ void curvatureJacobian(core::Device device, core::Span<const Vec3f> positions, c
     const Vec3f* P = positions.data();
     const Vec3f* N = normals.data();
     float* J = jacobian.data();
-    core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t i) {
+    core::WarpRows(device, n, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
         const Vec3f xa = P[i], na = N[i];
         Vec3f t1, t2;
         orthonormalBasis(na, &t1, &t2);
         const double ih = 1.0 / h;
-        double M[6][6] = {}, heights[6] = {};
-        int count = 0;
-        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
-            const Vec3f d = P[nb.indices[k]] - xa;
-            const double w = QuinticKernel::shape(length(d) / h);
-            if (w <= 0.0) continue;
-            const double u = dot(d, t1) * ih, v = dot(d, t2) * ih, z = dot(d, na) * ih;
-            const double phi[6] = {u * u, u * v, v * v, u, v, 1.0};
-            for (int r = 0; r < 6; ++r) {
-                for (int c = 0; c <= r; ++c) M[r][c] += w * phi[r] * phi[c];
-                heights[r] += w * phi[r] * z;
-            }
-            ++count;
-        }
-        for (int r = 0; r < 6; ++r)
-            for (int c = r + 1; c < 6; ++c) M[r][c] = M[c][r];
+        // The height fit's moments about x_A in its own frame (every lane gets the totals).
+        const QuadricMoments m = quadricMoments(xa, t1, t2, na, P, nb.indices, nb.begin(i), nb.end(i), h, lane, lanes);
+        double M[6][6], heights[6];
+        m.matrix(M);
+        for (int r = 0; r < 6; ++r) heights[r] = m.b[r];
+        const int count = m.count;
         double M2[6][6];
         for (int r = 0; r < 6; ++r)
             for (int c = 0; c < 6; ++c) M2[r][c] = M[r][c];
@@ -124,7 +132,7 @@ void curvatureJacobian(core::Device device, core::Span<const Vec3f> positions, c
         const double kappa2 = ok ? (4.0 * heights[0] * heights[0] + 2.0 * heights[1] * heights[1] +
                                     4.0 * heights[2] * heights[2]) * ih * ih
                                  : 0.0;
-        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+        for (uint64_t k = nb.begin(i) + static_cast<uint64_t>(lane); k < nb.end(i); k += static_cast<uint64_t>(lanes)) {
             const uint32_t b = nb.indices[k];
             const Vec3f d = P[b] - xa;
             const double w = QuinticKernel::shape(length(d) / h);
@@ -152,15 +160,16 @@ void computeAreas(core::Device device, core::Span<const Vec3f> positions,
     const Vec3f* P = positions.data();
     const Vec3f* N = normals.data();
     float* out = area.data();
-    core::ParallelFor(device, n, RIME_XPU_LAMBDA(int64_t i) {
+    core::WarpRows(device, n, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
         const Vec3f xa = P[i], na = N[i];
         float density = 0.0f;
-        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+        for (uint64_t k = nb.begin(i) + static_cast<uint64_t>(lane); k < nb.end(i); k += static_cast<uint64_t>(lanes)) {
             const Vec3f d = xa - P[nb.indices[k]];
             const Vec3f t = d - na * dot(d, na);
             density += QuinticKernel::w2(length(t), h);
         }
-        out[i] = 1.0f / density;
+        density = core::WarpSum(density, lanes);
+        if (lane == 0) out[i] = 1.0f / density;
     });
 }
 

@@ -3,6 +3,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/warp.h"
 #include "film/kernel.h"
 #include "film/tangential.h"
 
@@ -88,9 +89,10 @@ namespace {
 // tangential pass.
 template <typename F>
 RIME_XPU_INLINE void forEachXsphNeighbour(const NeighborView& nb, const Vec3f* P, const Vec3f* N, const float* a,
-                                          float h, int64_t i, F&& f) {
+                                          float h, int64_t i, int lane, int lanes, F&& f) {
     const Vec3f xa = P[i], na = N[i];
-    for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+    // lane `lane` of `lanes` (core::WarpRows) takes every lanes-th neighbour
+    for (uint64_t k = nb.begin(i) + static_cast<uint64_t>(lane); k < nb.end(i); k += static_cast<uint64_t>(lanes)) {
         const uint32_t j = nb.indices[k];
         if (dot(na, N[j]) < 0.2f) continue;
         const Vec3f dx = xa - P[j];
@@ -110,10 +112,11 @@ void smoothNormalVelocity(core::Device d, const NormalFields& f, const Neighborh
     const float* a = f.area.data();
     const float* v = vn.data();
     float* o = out.data();
-    core::ParallelFor(d, vn.size(), RIME_XPU_LAMBDA(int64_t i) {
+    core::WarpRows(d, vn.size(), RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
         double s = 0.0;
-        forEachXsphNeighbour(nb, P, N, a, h, i, [&](uint32_t j, double w) { s += w * (v[j] - v[i]); });
-        o[i] = static_cast<float>(v[i] + alpha * s);
+        forEachXsphNeighbour(nb, P, N, a, h, i, lane, lanes, [&](uint32_t j, double w) { s += w * (v[j] - v[i]); });
+        s = core::WarpSum(s, lanes);
+        if (lane == 0) o[i] = static_cast<float>(v[i] + alpha * s);
     });
 }
 
@@ -126,17 +129,19 @@ void smoothTangentialVelocity(core::Device d, const NormalFields& f, const Neigh
     const float* a = f.area.data();
     const Vec3f* v = u.data();
     Vec3f* o = out.data();
-    core::ParallelFor(d, u.size(), RIME_XPU_LAMBDA(int64_t i) {
+    core::WarpRows(d, u.size(), RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
         const Vec3f na = N[i], ua = v[i];
-        double sx = 0.0, sy = 0.0, sz = 0.0;
-        forEachXsphNeighbour(nb, P, N, a, h, i, [&](uint32_t j, double w) {
+        core::Vec3d s{};
+        forEachXsphNeighbour(nb, P, N, a, h, i, lane, lanes, [&](uint32_t j, double w) {
             const Vec3f uj = v[j] - na * dot(v[j], na);
-            sx += w * (uj.x - ua.x);
-            sy += w * (uj.y - ua.y);
-            sz += w * (uj.z - ua.z);
+            s.x += w * (uj.x - ua.x);
+            s.y += w * (uj.y - ua.y);
+            s.z += w * (uj.z - ua.z);
         });
-        const Vec3f r{static_cast<float>(ua.x + alpha * sx), static_cast<float>(ua.y + alpha * sy),
-                      static_cast<float>(ua.z + alpha * sz)};
+        s = core::WarpSum(s, lanes);
+        if (lane != 0) return;
+        const Vec3f r{static_cast<float>(ua.x + alpha * s.x), static_cast<float>(ua.y + alpha * s.y),
+                      static_cast<float>(ua.z + alpha * s.z)};
         o[i] = r - na * dot(r, na);
     });
 }

@@ -3,6 +3,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/warp.h"
 #include "film/kernel.h"
 #include "film/projection.h"
 #include "film/small_linalg.h"
@@ -10,6 +11,22 @@
 namespace rime::film {
 
 using core::Vec3f;
+
+namespace {
+
+// A point's number density and its gradient, summable by lanes.
+struct DensityGradient {
+    float density = 0.0f;
+    Vec3f grad{};
+    RIME_XPU_INLINE DensityGradient operator+(const DensityGradient& o) const {
+        DensityGradient s;
+        s.density = density + o.density;
+        s.grad = grad + o.grad;
+        return s;
+    }
+};
+
+}  // namespace
 
 void redistributeSurfacePoints(core::Device d, core::Span<const Vec3f> positions,
                                core::Span<const Vec3f> normals, const Neighborhood& self, float spacing,
@@ -24,29 +41,34 @@ void redistributeSurfacePoints(core::Device d, core::Span<const Vec3f> positions
     const Vec3f* N = normals.data();
     Vec3f* o = out.data();
     const uint8_t* fz = frozen.size() == n ? frozen.data() : nullptr;
-    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+    // A warp per point on CUDA (core::WarpRows): the sums split over the lanes, every lane then
+    // holding the same totals and fit; lane 0 writes.
+    core::WarpRows(d, n, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
         const Vec3f xa = P[i], na = N[i];
         if (fz && fz[i]) {
-            o[i] = xa;
-            return;
+            if (lane == 0) o[i] = xa;
+            return;  // the whole warp: i is the warp's
         }
-        float density = 0.0f;
-        Vec3f grad{};
-        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+        DensityGradient s;
+        for (uint64_t k = nb.begin(i) + static_cast<uint64_t>(lane); k < nb.end(i); k += static_cast<uint64_t>(lanes)) {
             const uint32_t j = nb.indices[k];
             if (dot(na, N[j]) < 0.2f) continue;  // the far side of a thin neck does not push
             const Vec3f dx = xa - P[j];
             const Vec3f t = dx - na * dot(dx, na);
             const float r = length(t);
-            density += QuinticKernel::w2(r, h);
-            if (r > 0.0f) grad += t * (QuinticKernel::dw2(r, h) / r);
+            s.density += QuinticKernel::w2(r, h);
+            if (r > 0.0f) s.grad += t * (QuinticKernel::dw2(r, h) / r);
         }
+        s = core::WarpSum(s, lanes);
+        const float density = s.density;
+        const Vec3f grad = s.grad;
         Vec3f shift = grad * (-strength * spacing * h / density);
         const float len = length(shift), maxLen = cap * spacing;
         if (len > maxLen) shift = shift * (maxLen / len);
         Vec3f t1, t2;
         orthonormalBasis(na, &t1, &t2);
-        const HeightFit fit = fitHeight(xa, t1, t2, na, P, nb.indices, nb.begin(i), nb.end(i), h);
+        const HeightFit fit = fitHeight(xa, t1, t2, na, P, nb.indices, nb.begin(i), nb.end(i), h, lane, lanes);
+        if (lane != 0) return;
         if (!fit.ok) {
             o[i] = xa;
             return;
