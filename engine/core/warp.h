@@ -46,10 +46,13 @@ __device__ inline T shuffleWords(const T& value, int lane, bool down) {
 
 }  // namespace detail
 
+// maxWarpRows: above it CUDA too runs one thread per row (lane 0 of 1): where each row also does
+// heavy serial work (a 6 x 6 fit after its sums), the 32 lanes repeat it and a warp per row
+// only pays while the rows are too few to fill the GPU.
 template <typename F>
-void WarpRows(Device device, int64_t n, F f) {
+void WarpRows(Device device, int64_t n, F f, int64_t maxWarpRows = INT64_MAX) {
     if (n <= 0) return;
-    if (device == Device::Cuda) {
+    if (device == Device::Cuda && n <= maxWarpRows) {
         ParallelFor(device, n * kWarpLanes, detail::WarpRowThunk<F>{f});
         return;
     }

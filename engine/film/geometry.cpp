@@ -34,8 +34,9 @@ void fitSurfaceFrames(core::Device device, core::Span<const Vec3f> positions, co
     Vec3f* N = normals.data();
     Vec3f* T = tangent.size() == n ? tangent.data() : nullptr;
     float* H = curvature.size() == n ? curvature.data() : nullptr;
-    // A warp per point on CUDA (core::WarpRows): each sum over the neighbours split over the
-    // lanes, every lane then holding the totals and the same fit; lane 0 writes.
+    // A warp per point on CUDA where the points are few (core::WarpRows, kFitWarpRows): each sum
+    // over the neighbours split over the lanes, every lane then holding the totals and the same
+    // fit; lane 0 writes.
     core::WarpRows(device, n, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
         const Vec3f xa = P[i];
         const double ih = 1.0 / h;
@@ -96,7 +97,7 @@ void fitSurfaceFrames(core::Device device, core::Span<const Vec3f> positions, co
         N[i] = nn;
         if (T) T[i] = t1;
         if (H) H[i] = meanCurvature;
-    });
+    }, kFitWarpRows);
 }
 
 void curvatureJacobian(core::Device device, core::Span<const Vec3f> positions, core::Span<const Vec3f> normals,
@@ -147,7 +148,7 @@ void curvatureJacobian(core::Device device, core::Span<const Vec3f> positions, c
             if (ok && b == static_cast<uint32_t>(i)) jk -= kappa2;
             J[k] = static_cast<float>(jk);
         }
-    });
+    }, kFitWarpRows);
 }
 
 void computeAreas(core::Device device, core::Span<const Vec3f> positions,

@@ -3,7 +3,6 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
-#include "core/warp.h"
 
 namespace rime::film {
 
@@ -20,22 +19,19 @@ void projectOntoSurface(core::Device d, core::Span<Vec3f> points, core::Span<Vec
     Vec3f* N = normals.data();
     const Vec3f* xe = ePositions.data();
     const uint8_t* pin = pinned.size() == points.size() ? pinned.data() : nullptr;
-    // A warp per point on CUDA (core::WarpRows): the fit's sums split over the lanes, every lane
-    // then holding the same fit; lane 0 writes.
-    core::WarpRows(d, points.size(), RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
-        if (pin && pin[i]) return;  // the whole warp: i is the warp's
+    core::ParallelFor(d, points.size(), RIME_XPU_LAMBDA(int64_t i) {
+        if (pin && pin[i]) return;
         Vec3f p = x[i], n = N[i];
         for (int pass = 0; pass < 2; ++pass) {
             Vec3f t1, t2;
             orthonormalBasis(n, &t1, &t2);
-            const HeightFit fit = fitHeight(p, t1, t2, n, xe, nb.indices, nb.begin(i), nb.end(i), h, lane, lanes);
+            const HeightFit fit = fitHeight(p, t1, t2, n, xe, nb.indices, nb.begin(i), nb.end(i), h);
             if (!fit.ok) break;
             p = p + n * static_cast<float>(fit.height(0.0, 0.0) * h);
             const Vec3f refined = n - t1 * static_cast<float>(fit.slopeU(0.0, 0.0)) -
                                   t2 * static_cast<float>(fit.slopeV(0.0, 0.0));
             n = normalize(refined);
         }
-        if (lane != 0) return;
         x[i] = p;
         N[i] = n;
     });

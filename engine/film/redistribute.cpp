@@ -41,8 +41,8 @@ void redistributeSurfacePoints(core::Device d, core::Span<const Vec3f> positions
     const Vec3f* N = normals.data();
     Vec3f* o = out.data();
     const uint8_t* fz = frozen.size() == n ? frozen.data() : nullptr;
-    // A warp per point on CUDA (core::WarpRows): the sums split over the lanes, every lane then
-    // holding the same totals and fit; lane 0 writes.
+    // A warp per point on CUDA where the points are few (core::WarpRows, kFitWarpRows): the sums
+    // split over the lanes, every lane then holding the same totals and fit; lane 0 writes.
     core::WarpRows(d, n, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
         const Vec3f xa = P[i], na = N[i];
         if (fz && fz[i]) {
@@ -77,7 +77,7 @@ void redistributeSurfacePoints(core::Device d, core::Span<const Vec3f> positions
         const double dw = fit.height(u, v) - fit.height(0.0, 0.0);
         o[i] = xa + t1 * static_cast<float>(u * h) + t2 * static_cast<float>(v * h) +
                na * static_cast<float>(dw * h);
-    });
+    }, kFitWarpRows);
 }
 
 }  // namespace rime::film
