@@ -826,8 +826,8 @@ StepLimits FilmSolver::limits() const {
 }
 
 void FilmSolver::saveState() {
-    mESave = mE.to(mDevice);
-    mLSave = mL.to(mDevice);
+    mE.copyTo(mESave);
+    mL.copyTo(mLSave);
     mGasVolumeSave = mGasVolume;
     mMaxDilationSave = mMaxDilation;
 }

@@ -3,6 +3,9 @@
 #include <cstring>
 #include <string>
 
+#include "core/error.h"
+#include "core/parallel.h"
+
 namespace rime::film {
 
 static_assert(kAttributeCount > 0);
@@ -110,6 +113,68 @@ ParticleSet ParticleSet::to(core::Device d) const {
                 out.mSlots[i] = b.to(d);
         }, mSlots[i]);
     return out;
+}
+
+namespace {
+
+// Up to kMax device arrays copied as 32-bit words by one kernel (passed by value).
+struct WordCopies {
+    static constexpr int kMax = 48;
+    int count = 0;
+    const uint32_t* src[kMax] = {};
+    uint32_t* dst[kMax] = {};
+    uint64_t start[kMax + 1] = {};  // word offsets: array e holds words [start[e], start[e+1])
+};
+
+void copyWords(core::Device d, const WordCopies& c) {
+    core::ParallelFor(d, static_cast<int64_t>(c.start[c.count]), RIME_XPU_LAMBDA(int64_t w) {
+        int lo = 0, hi = c.count - 1;  // the array with start[e] <= w
+        while (lo < hi) {
+            const int mid = (lo + hi + 1) / 2;
+            if (c.start[mid] <= static_cast<uint64_t>(w)) lo = mid;
+            else hi = mid - 1;
+        }
+        const uint64_t k = static_cast<uint64_t>(w) - c.start[lo];
+        c.dst[lo][k] = c.src[lo][k];
+    });
+}
+
+}  // namespace
+
+void ParticleSet::copyTo(ParticleSet& out) const {
+    bool reusable = out.mKind == mKind && out.mDevice == mDevice && out.mCount == mCount &&
+                    out.mSlots.size() == mSlots.size();
+    for (size_t i = 0; reusable && i < mSlots.size(); ++i) reusable = mSlots[i].index() == out.mSlots[i].index();
+    if (!reusable || mDevice != core::Device::Cuda) {
+        out = to(mDevice);
+        return;
+    }
+    WordCopies c;
+    for (size_t i = 0; i < mSlots.size(); ++i)
+        std::visit([&](const auto& b) {
+            using B = std::decay_t<decltype(b)>;
+            if constexpr (!std::is_same_v<B, std::monostate>) {
+                using T = std::remove_pointer_t<decltype(b.data())>;
+                static_assert(sizeof(T) % sizeof(uint32_t) == 0, "copied as 32-bit words");
+                const uint64_t words = static_cast<uint64_t>(b.size()) * (sizeof(T) / sizeof(uint32_t));
+                if (words == 0) return;
+                if (c.count == WordCopies::kMax) throw Error("particle set: too many attributes for one copy");
+                auto& target = std::get<B>(out.mSlots[i]);
+                if (target.size() != b.size()) {
+                    reusable = false;
+                    return;
+                }
+                c.src[c.count] = reinterpret_cast<const uint32_t*>(b.data());
+                c.dst[c.count] = reinterpret_cast<uint32_t*>(target.data());
+                c.start[c.count + 1] = c.start[c.count] + words;
+                ++c.count;
+            }
+        }, mSlots[i]);
+    if (!reusable) {
+        out = to(mDevice);
+        return;
+    }
+    if (c.count > 0) copyWords(mDevice, c);
 }
 
 namespace {

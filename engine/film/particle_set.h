@@ -64,6 +64,10 @@ public:
 
     // The set on another device (every attribute copied).
     ParticleSet to(core::Device d) const;
+    // Every attribute into `out` (same kind and device), reusing its buffers where they have
+    // the right size: on CUDA one kernel for all of them instead of an allocation and a copy
+    // each (the guard saves both sets every substep).
+    void copyTo(ParticleSet& out) const;
 
     // Checkpoint format: "RIMEFPS1", kind, count, attribute count, then per
     // attribute: name length, name, type, byte count, bytes (little endian).

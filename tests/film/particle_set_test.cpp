@@ -77,6 +77,41 @@ TEST_P(FilmParticleSetTest, OwnsItsAttributesAndRoundTripsACheckpoint) {
     EXPECT_THROW(ParticleSet::deserialize(GetParam(), asE.data(), asE.size()), rime::IoError);
 }
 
+// copyTo: every attribute's bytes, into a set of the same size (on CUDA reusing its buffers,
+// one kernel over all of them; the CPU copies each buffer anew) and into one of another size
+// (re-allocated), and the copy is independent of the source afterwards.
+TEST_P(FilmParticleSetTest, CopyToCopiesEveryAttribute) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    const Device d = GetParam();
+    for (const SetKind kind : {SetKind::E, SetKind::L}) {
+        const int64_t n = 3001;
+        ParticleSet src(kind, d, n);
+        for (const AttributeDesc& a : kAttributes) {
+            if (!src.has(a.attr)) continue;
+            std::vector<std::byte> bytes = src.hostBytes(a.attr);
+            for (size_t k = 0; k < bytes.size(); ++k)
+                bytes[k] = std::byte{static_cast<unsigned char>((k * 131 + static_cast<size_t>(a.attr) * 7) & 0xff)};
+            src.setFromHostBytes(a.attr, bytes.data(), bytes.size());
+        }
+        ParticleSet same(kind, d, n), other(kind, d, 7);
+        const Vec3f* samePosition = same.data<Attr::Position>();
+        src.copyTo(same);
+        src.copyTo(other);
+        if (d == Device::Cuda) {
+            EXPECT_EQ(same.data<Attr::Position>(), samePosition) << "the buffers of a set of the same size are reused";
+        }
+        EXPECT_EQ(other.size(), n);
+        for (const AttributeDesc& a : kAttributes) {
+            if (!src.has(a.attr)) continue;
+            EXPECT_EQ(same.hostBytes(a.attr), src.hostBytes(a.attr)) << a.name;
+            EXPECT_EQ(other.hostBytes(a.attr), src.hostBytes(a.attr)) << a.name;
+        }
+        const std::vector<std::byte> before = same.hostBytes(Attr::Position);
+        src.zero();
+        EXPECT_EQ(same.hostBytes(Attr::Position), before);
+    }
+}
+
 RIME_INSTANTIATE_DEVICES(FilmParticleSetTest);
 
 }  // namespace
