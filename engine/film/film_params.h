@@ -129,7 +129,9 @@ struct FilmParams {
     // iterations in proportion to 1/h (docs/film-dynamics.md, "Preconditioning eq. (9)").
     // Below, the cycle costs more than the iterations it saves: at 1 200 E (20k L) the film's
     // eq. (9) took 28 ms a substep with it against 16 without on the CPU, for 2.5x the
-    // launches; at 12 000 E (200k L) the CPU frame time was the same with and without.
+    // launches; at 12 000 E (200k L) the CPU frame time was the same with and without. On the
+    // H100 (session 9) it pays only at 120 000 E: 343 against 496 ms a 2M frame, but 43.9
+    // against 28.2 ms at 200k.
     SurfactantPreconditioner surfactantPreconditioner = SurfactantPreconditioner::Multigrid;
     int64_t multigridMinRows = 50000;
     // eq. (9) (with the pair Laplacian) and the implicit capillary system solved on their
