@@ -24,6 +24,16 @@ struct DotPair {
     double first = 0.0, second = 0.0;
 };
 
+struct SumD {
+    RIME_XPU_INLINE double operator()(double a, double b) const { return a + b; }
+};
+
+struct SumPair {
+    RIME_XPU_INLINE DotPair operator()(DotPair a, DotPair b) const {
+        return DotPair{a.first + b.first, a.second + b.second};
+    }
+};
+
 // r = b - A x (t is scratch); returns ||r|| / bnorm.
 double trueResidual(core::Device d, const LinearOperator& A, const core::Buffer<double>& bBuf,
                     const core::Buffer<double>& xBuf, core::Buffer<double>& rBuf, core::Buffer<double>& tBuf,
@@ -95,6 +105,44 @@ KrylovResult finishSolve(core::Device d, const core::Buffer<BiCgStabScalars>& sc
     return res;
 }
 
+// x += alpha pHat + omega sHat and r = s - omega t inside the reduction that reads the new r
+// (one pass, one launch), then the iteration's end.
+void updateIterate(core::Device d, int64_t n, double* x, double* r, const double* pHat, const double* sHat,
+                   const double* s, const double* t, const double* r0, BiCgStabScalars* sc) {
+    core::ReduceThen(
+        d, n, DotPair{},
+        RIME_XPU_LAMBDA(int64_t i) {
+            if (!sc->stop) {
+                x[i] += sc->alpha * pHat[i] + sc->omega * sHat[i];
+                r[i] = s[i] - sc->omega * t[i];
+            }
+            return DotPair{r[i] * r[i], r[i] * r0[i]};
+        },
+        SumPair{}, RIME_XPU_LAMBDA(DotPair rrr0) { finishIteration(sc, rrr0); });
+}
+
+// When the host reads `stop`: every iteration on the CPU (free); on CUDA first near the expected
+// count, then every few (each read drains the queue; iterations queued past the stop are no-ops).
+class StopPolling {
+public:
+    StopPolling(core::Device d, const KrylovOptions& opt)
+        : mDevice(d), mCpu(d == core::Device::Cpu), mExpected(opt.expectedIterations), mMax(opt.maxIterations),
+          mNext(mCpu ? 1 : (mExpected > 1 ? mExpected - 1 : kStopCheckInterval)) {}
+    // After iteration `it` (from 0) was queued: whether the solve has stopped.
+    bool stopped(int it, const BiCgStabScalars* sc) {
+        if (it + 1 != mNext && it + 1 != mMax) return false;
+        int32_t stop = 0;
+        core::deviceCopy(&stop, core::Device::Cpu, &sc->stop, mDevice, sizeof(stop));
+        mNext += mCpu ? 1 : (mExpected > 1 ? 2 : kStopCheckInterval);
+        return stop != 0;
+    }
+
+private:
+    core::Device mDevice;
+    bool mCpu;
+    int mExpected, mMax, mNext;
+};
+
 }  // namespace
 
 KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffer<double>& bBuf,
@@ -147,11 +195,7 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
             sc->rho = rr;  // r0 . r with r0 = r
             if (!(sc->residual > sc->tolerance)) sc->stop = 4;  // the guess already meets it
         });
-    // When to read `stop`: every iteration on the CPU (free); on CUDA first near the expected
-    // count, then every few (each read drains the queue; iterations queued past the stop are
-    // no-ops).
-    const bool cpu = d == core::Device::Cpu;
-    int nextCheck = cpu ? 1 : (opt.expectedIterations > 1 ? opt.expectedIterations - 1 : kStopCheckInterval);
+    StopPolling polling(d, opt);
     for (int it = 0; it < opt.maxIterations; ++it) {
         if (M) M->apply(pBuf, pHatBuf);
         A.apply(pDir, vBuf);
@@ -170,32 +214,16 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
         A.apply(sDir, tBuf);
         core::ReduceThen(
             d, n, DotPair{}, RIME_XPU_LAMBDA(int64_t i) { return DotPair{t[i] * t[i], t[i] * s[i]}; },
-            RIME_XPU_LAMBDA(DotPair a, DotPair b) { return DotPair{a.first + b.first, a.second + b.second}; },
+            SumPair{},
             RIME_XPU_LAMBDA(DotPair tts) {
                 if (sc->stop) return;
                 sc->omega = tts.first > 0.0 ? tts.second / tts.first : 0.0;
             });
-        // The x, r update inside the reduction that reads the new r: one pass, one launch.
-        core::ReduceThen(
-            d, n, DotPair{},
-            RIME_XPU_LAMBDA(int64_t i) {
-                if (!sc->stop) {
-                    x[i] += sc->alpha * pHat[i] + sc->omega * sHat[i];
-                    r[i] = s[i] - sc->omega * t[i];
-                }
-                return DotPair{r[i] * r[i], r[i] * r0[i]};
-            },
-            RIME_XPU_LAMBDA(DotPair a, DotPair b) { return DotPair{a.first + b.first, a.second + b.second}; },
-            RIME_XPU_LAMBDA(DotPair rrr0) { finishIteration(sc, rrr0); });
+        updateIterate(d, n, x, r, pHat, sHat, s, t, r0, sc);
         core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
             if (!sc->stop) p[i] = r[i] + sc->beta * (p[i] - sc->omega * v[i]);
         });
-        if (it + 1 == nextCheck || it + 1 == opt.maxIterations) {
-            int32_t stop = 0;
-            core::deviceCopy(&stop, core::Device::Cpu, &sc->stop, d, sizeof(stop));
-            if (stop) break;
-            nextCheck += cpu ? 1 : (opt.expectedIterations > 1 ? 2 : kStopCheckInterval);
-        }
+        if (polling.stopped(it, sc)) break;
     }
     // The recurrence drifts from the true residual; report the true one (on the device, read
     // with the rest in one copy).
@@ -212,16 +240,6 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
 }
 
 namespace {
-
-struct SumD {
-    RIME_XPU_INLINE double operator()(double a, double b) const { return a + b; }
-};
-
-struct SumPair {
-    RIME_XPU_INLINE DotPair operator()(DotPair a, DotPair b) const {
-        return DotPair{a.first + b.first, a.second + b.second};
-    }
-};
 
 // The fused passes, free functions for nvcc's extended lambdas. Each is one RowFoldReduceThen:
 // a product's rows, what the iteration derives from each row, and the dot products of the
@@ -373,8 +391,7 @@ KrylovResult bicgstab(core::Device d, const SparseMatrixView& A, const core::Buf
     core::Buffer<BiCgStabScalars> scalars(d, 1);
     BiCgStabScalars* sc = scalars.data();
     fusedSetUp(d, n, A, b, x, r, r0, pBuf[0].data(), vBuf[0].data(), opt.tolerance, sc);
-    const bool cpu = d == core::Device::Cpu;
-    int nextCheck = cpu ? 1 : (opt.expectedIterations > 1 ? opt.expectedIterations - 1 : kStopCheckInterval);
+    StopPolling polling(d, opt);
     int current = 0;  // which of the two p and v buffers holds the current ones (no preconditioner)
     for (int it = 0; it < opt.maxIterations; ++it) {
         const double* pHat;
@@ -405,23 +422,8 @@ KrylovResult bicgstab(core::Device d, const SparseMatrixView& A, const core::Buf
             current = next;
         }
         const double* sHat = M ? sHatBuf.data() : s;
-        // x, r and the residual's dot products in one pass, as in the LinearOperator form.
-        core::ReduceThen(
-            d, n, DotPair{},
-            RIME_XPU_LAMBDA(int64_t i) {
-                if (!sc->stop) {
-                    x[i] += sc->alpha * pHat[i] + sc->omega * sHat[i];
-                    r[i] = s[i] - sc->omega * t[i];
-                }
-                return DotPair{r[i] * r[i], r[i] * r0[i]};
-            },
-            SumPair{}, RIME_XPU_LAMBDA(DotPair rrr0) { finishIteration(sc, rrr0); });
-        if (it + 1 == nextCheck || it + 1 == opt.maxIterations) {
-            int32_t stop = 0;
-            core::deviceCopy(&stop, core::Device::Cpu, &sc->stop, d, sizeof(stop));
-            if (stop) break;
-            nextCheck += cpu ? 1 : (opt.expectedIterations > 1 ? 2 : kStopCheckInterval);
-        }
+        updateIterate(d, n, x, r, pHat, sHat, s, t, r0, sc);
+        if (polling.stopped(it, sc)) break;
     }
     fusedTrueResidual(d, n, A, b, x, sc);
     return finishSolve(d, scalars, xBuf, opt);
