@@ -19,11 +19,13 @@ using namespace rime::film;
 //   0 = unpreconditioned, matrix-free products (session 8's default below multigridMinRows);
 //   1 = unpreconditioned, assembled matrices and the fused BiCGSTAB;
 //   2 = 1 with eq. (9) preconditioned by the multigrid at every size (the default uses it from
-//       FilmParams::multigridMinRows E points up).
+//       FilmParams::multigridMinRows E points up);
+//   3 = 1 without the persistent kernel on CUDA (three launches an iteration).
 FilmSetup bubble(int64_t lCount, int64_t solver) {
     FilmSetup s;
     s.lCount = lCount;
     s.params.assembledSolves = solver >= 1;
+    s.params.persistentSolves = solver != 3;
     s.params.surfactantPreconditioner =
         solver == 2 ? SurfactantPreconditioner::Multigrid : SurfactantPreconditioner::None;
     s.params.multigridMinRows = 0;
@@ -91,13 +93,13 @@ BENCHMARK_CAPTURE(BM_FilmSolverFrame, cpu, Device::Cpu)
     ->ArgNames({"L", "solver"})->ArgsProduct({{20000, 200000}, {0, 1, 2}})
     ->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_FilmSolverFrame, cuda, Device::Cuda)
-    ->ArgNames({"L", "solver"})->ArgsProduct({{20000, 200000, 2000000}, {0, 1, 2}})
+    ->ArgNames({"L", "solver"})->ArgsProduct({{20000, 200000, 2000000}, {0, 1, 2, 3}})
     ->Iterations(3)->UseManualTime()->Unit(benchmark::kSecond);
 
 BENCHMARK_CAPTURE(BM_FilmSolverPhases, cpu, Device::Cpu)
     ->ArgNames({"L", "solver"})->ArgsProduct({{20000}, {0, 1, 2}})->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_FilmSolverPhases, cuda, Device::Cuda)
-    ->ArgNames({"L", "solver"})->ArgsProduct({{20000, 200000, 2000000}, {0, 1, 2}})
+    ->ArgNames({"L", "solver"})->ArgsProduct({{20000, 200000, 2000000}, {0, 1, 2, 3}})
     ->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 
 }  // namespace

@@ -95,6 +95,7 @@ KrylovResult implicitCapillary(core::Device d, const NormalFields& f, const Neig
     options.tolerance = p.capillaryTolerance;
     options.maxIterations = p.solverMaxIterations;
     options.expectedIterations = expectedIterations;
+    options.persistentKernel = p.persistentSolves;
     KrylovResult result;
     if (assembled) {
         result = bicgstab(d, SparseMatrixView{n, nb.offsets, nb.indices, val, diag}, rhs, x, options);

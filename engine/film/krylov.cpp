@@ -8,6 +8,9 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "film/sparse_matrix.h"
+#if defined(RIME_XPU_LAUNCH)
+#include "film/krylov_persistent.cuh"
+#endif
 
 namespace rime::film {
 
@@ -391,6 +394,27 @@ KrylovResult bicgstab(core::Device d, const SparseMatrixView& A, const core::Buf
     core::Buffer<BiCgStabScalars> scalars(d, 1);
     BiCgStabScalars* sc = scalars.data();
     fusedSetUp(d, n, A, b, x, r, r0, pBuf[0].data(), vBuf[0].data(), opt.tolerance, sc);
+#if defined(RIME_XPU_LAUNCH)
+    // Up to kPersistentMaxRows rows: measured on the H100 (session 9, the bench's bubble), the
+    // persistent kernel made the 20k frame (1 200 rows) 1.28x faster and the 200k frame (12 000
+    // rows, whose co-resident grid walks several rows a warp) 1.33x slower.
+    constexpr int64_t kPersistentMaxRows = 4096;
+    if (!M && d == core::Device::Cuda && opt.persistentKernel && n <= kPersistentMaxRows) {
+        // The iterations in one kernel; the set-up above and the true residual below as usual.
+        constexpr int64_t kMaxBlocks = 4096;
+        core::Buffer<double> partials(d, 6 * kMaxBlocks);
+        core::Buffer<unsigned> barrier(d, 2);
+        barrier.zero();
+        const persistent::Vectors vec{b, r0, x, r, {pBuf[0].data(), pBuf[1].data()}, {vBuf[0].data(), vBuf[1].data()},
+                                      s, t};
+        int64_t blocks = 0;
+        if (persistent::launchBicgstab(A, vec, sc, partials.data(), partials.size(), barrier.data(),
+                                       opt.maxIterations, &blocks)) {
+            fusedTrueResidual(d, n, A, b, x, sc);
+            return finishSolve(d, scalars, xBuf, opt);
+        }
+    }
+#endif
     StopPolling polling(d, opt);
     int current = 0;  // which of the two p and v buffers holds the current ones (no preconditioner)
     for (int it = 0; it < opt.maxIterations; ++it) {

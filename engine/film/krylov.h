@@ -42,6 +42,10 @@ struct KrylovOptions {
     // host reads the stop flag near there instead of every few iterations; 0: unknown. The
     // iterate does not depend on it.
     int expectedIterations = 0;
+    // The assembled-matrix BiCGSTAB without a preconditioner on CUDA, up to 4 096 rows: the
+    // whole solve in one persistent kernel (krylov_persistent.cuh) where the device allows a
+    // cooperative launch; false: three launches an iteration. The CPU ignores it.
+    bool persistentKernel = true;
 };
 
 // Solves A x = b; x holds the initial guess on entry. Stops when the

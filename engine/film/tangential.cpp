@@ -99,6 +99,7 @@ KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const Tang
     opt.tolerance = p.solverTolerance;
     opt.maxIterations = p.solverMaxIterations;
     opt.expectedIterations = expectedIterations;
+    opt.persistentKernel = p.persistentSolves;
     KrylovResult r;
     const bool pair = p.surfactantLaplacian == SurfactantLaplacian::Pair;
     const bool fused = pair && p.assembledSolves;

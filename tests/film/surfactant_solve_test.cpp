@@ -351,6 +351,18 @@ TEST_P(FilmSurfactantTest, FusedBiCgStabIsTheOperatorForm) {
                 if (pre || setup == &kPhysical) {
                     EXPECT_NEAR(rf.iterations, ro.iterations, 2);
                 }
+                if (!pre) {  // the persistent kernel (the default) against the launched passes
+                    KrylovOptions launched = opt;
+                    launched.persistentKernel = false;
+                    Buffer<double> xl = Buffer<double>::fromHost(d, guess);
+                    const KrylovResult rl = bicgstab(d, a.view(), rhs, xl, launched);
+                    std::printf("    launched passes: %d iterations (%.2e)\n", rl.iterations, rl.residual);
+                    EXPECT_TRUE(rl.converged);
+                    EXPECT_LE(variationError(hf, xl.toHost()), 1e-7);
+                    if (setup == &kPhysical) {
+                        EXPECT_NEAR(rf.iterations, rl.iterations, 2);
+                    }
+                }
             }
         }
         KrylovOptions opt;
