@@ -58,8 +58,8 @@ __device__ inline void gridSync(unsigned* count, unsigned* generation) {
     __syncthreads();
 }
 
-// The block's (a, b) sums of its threads' values into partial[2 blockIdx + {0, 1}].
-__device__ inline void blockPartial(double a, double b, double* partial, double* shared) {
+// The block's threads' (a, b) summed by a fixed tree, into shared[0] and shared[kThreads].
+__device__ inline void blockTree(double a, double b, double* shared) {
     shared[threadIdx.x] = a;
     shared[kThreads + threadIdx.x] = b;
     __syncthreads();
@@ -70,6 +70,11 @@ __device__ inline void blockPartial(double a, double b, double* partial, double*
         }
         __syncthreads();
     }
+}
+
+// The block's (a, b) sums of its threads' values into partial[2 blockIdx + {0, 1}].
+__device__ inline void blockPartial(double a, double b, double* partial, double* shared) {
+    blockTree(a, b, shared);
     if (threadIdx.x == 0) {
         partial[2 * blockIdx.x] = shared[0];
         partial[2 * blockIdx.x + 1] = shared[kThreads];
@@ -85,16 +90,7 @@ __device__ inline void foldPartials(const double* partial, double* shared, doubl
         sb += __ldcg(partial + 2 * k + 1);
     }
     __syncthreads();  // `shared` may still hold this block's previous tree
-    shared[threadIdx.x] = sa;
-    shared[kThreads + threadIdx.x] = sb;
-    __syncthreads();
-    for (int stride = kThreads / 2; stride > 0; stride /= 2) {
-        if (threadIdx.x < stride) {
-            shared[threadIdx.x] += shared[threadIdx.x + stride];
-            shared[kThreads + threadIdx.x] += shared[kThreads + threadIdx.x + stride];
-        }
-        __syncthreads();
-    }
+    blockTree(sa, sb, shared);
     *a = shared[0];
     *b = shared[kThreads];
     __syncthreads();
