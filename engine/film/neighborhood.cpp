@@ -27,14 +27,19 @@ Neighborhood findNeighbors(const spatial::HashGrid& sourceGrid, core::Span<const
     // (at 20k L, 1 200 E points and 20 000 L walking ~50 neighbours each: a thread per target
     // left the search latency-bound, ncu, session 9); the lists are the same either way.
     constexpr int64_t kFewTargets = 32768;
-    const bool warpPerTarget = dev == core::Device::Cuda && (grid.pointCount > 4 * n || n <= kFewTargets);
+    // Dense sources: the lanes share each cell's points; sparse ones: the lanes take the cells.
+    const bool denseSources = grid.pointCount > 4 * n;
+    const bool warpPerTarget = dev == core::Device::Cuda && (denseSources || n <= kFewTargets);
     if (warpPerTarget) {
         // (Only CUDA runs these kernels: forEachNeighborInWarp is a warp-wide call.)
         core::ParallelFor(dev, (n + 1) * kWarp, RIME_XPU_LAMBDA(int64_t t) {
             const int64_t i = t / kWarp;
             const int lane = static_cast<int>(t % kWarp);
             uint32_t c = 0;
-            if (i < n) c = spatial::forEachNeighborInWarp(grid, x[i], radius, lane, [](uint32_t, uint32_t) {});
+            if (i < n)
+                c = denseSources ? spatial::forEachNeighborInWarp(grid, x[i], radius, lane, [](uint32_t, uint32_t) {})
+                                 : spatial::forEachNeighborCellsInWarp(grid, x[i], radius, lane,
+                                                                       [](uint32_t, uint32_t) {});
             if (lane == 0) offsets[i] = c;
         });
     } else {
@@ -52,8 +57,10 @@ Neighborhood findNeighbors(const spatial::HashGrid& sourceGrid, core::Span<const
         core::ParallelFor(dev, n * kWarp, RIME_XPU_LAMBDA(int64_t t) {
             const int64_t i = t / kWarp;
             const uint64_t w = offsets[i];
-            spatial::forEachNeighborInWarp(grid, x[i], radius, static_cast<int>(t % kWarp),
-                                           [&](uint32_t j, uint32_t rank) { indices[w + rank] = j; });
+            const int lane = static_cast<int>(t % kWarp);
+            auto put = [&](uint32_t j, uint32_t rank) { indices[w + rank] = j; };
+            if (denseSources) spatial::forEachNeighborInWarp(grid, x[i], radius, lane, put);
+            else spatial::forEachNeighborCellsInWarp(grid, x[i], radius, lane, put);
         });
     } else {
         core::ParallelFor(dev, n, RIME_XPU_LAMBDA(int64_t i) {
