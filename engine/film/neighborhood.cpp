@@ -2,14 +2,11 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/warp.h"
 
 namespace rime::film {
 
 using core::Vec3f;
-
-namespace {
-constexpr int64_t kWarp = 32;
-}  // namespace
 
 Neighborhood findNeighbors(const spatial::HashGrid& sourceGrid, core::Span<const Vec3f> targets,
                            float radius) {
@@ -23,18 +20,16 @@ Neighborhood findNeighbors(const spatial::HashGrid& sourceGrid, core::Span<const
     nb.offsets = core::Buffer<uint64_t>(dev, n + 1);
     uint64_t* offsets = nb.offsets.data();
     // On CUDA a warp per target where the sources are dense (E points among L: hundreds of
-    // neighbours each), or where the targets are too few to fill the GPU with a thread each
-    // (at 20k L, 1 200 E points and 20 000 L walking ~50 neighbours each: a thread per target
-    // left the search latency-bound, ncu, session 9); the lists are the same either way.
-    constexpr int64_t kFewTargets = 32768;
+    // neighbours each), or where the targets are few (kWarpPerTargetMax); the lists are the same
+    // either way.
     // Dense sources: the lanes share each cell's points; sparse ones: the lanes take the cells.
     const bool denseSources = grid.pointCount > 4 * n;
-    const bool warpPerTarget = dev == core::Device::Cuda && (denseSources || n <= kFewTargets);
+    const bool warpPerTarget = dev == core::Device::Cuda && (denseSources || n <= kWarpPerTargetMax);
     if (warpPerTarget) {
         // (Only CUDA runs these kernels: forEachNeighborInWarp is a warp-wide call.)
-        core::ParallelFor(dev, (n + 1) * kWarp, RIME_XPU_LAMBDA(int64_t t) {
-            const int64_t i = t / kWarp;
-            const int lane = static_cast<int>(t % kWarp);
+        core::ParallelFor(dev, (n + 1) * core::kWarpLanes, RIME_XPU_LAMBDA(int64_t t) {
+            const int64_t i = t / core::kWarpLanes;
+            const int lane = static_cast<int>(t % core::kWarpLanes);
             uint32_t c = 0;
             if (i < n)
                 c = denseSources ? spatial::forEachNeighborInWarp(grid, x[i], radius, lane, [](uint32_t, uint32_t) {})
@@ -54,10 +49,10 @@ Neighborhood findNeighbors(const spatial::HashGrid& sourceGrid, core::Span<const
     nb.indices = core::Buffer<uint32_t>(dev, static_cast<int64_t>(total));
     uint32_t* indices = nb.indices.data();
     if (warpPerTarget) {
-        core::ParallelFor(dev, n * kWarp, RIME_XPU_LAMBDA(int64_t t) {
-            const int64_t i = t / kWarp;
+        core::ParallelFor(dev, n * core::kWarpLanes, RIME_XPU_LAMBDA(int64_t t) {
+            const int64_t i = t / core::kWarpLanes;
             const uint64_t w = offsets[i];
-            const int lane = static_cast<int>(t % kWarp);
+            const int lane = static_cast<int>(t % core::kWarpLanes);
             auto put = [&](uint32_t j, uint32_t rank) { indices[w + rank] = j; };
             if (denseSources) spatial::forEachNeighborInWarp(grid, x[i], radius, lane, put);
             else spatial::forEachNeighborCellsInWarp(grid, x[i], radius, lane, put);

@@ -38,6 +38,11 @@ struct Neighborhood {
     int64_t pairCount() const { return indices.size(); }
 };
 
+// At most this many targets, CUDA gives each target a warp (the neighbour search here, the pair
+// table's passes): a thread walking its ~50 neighbours alone, at 1 200 targets, left the H100
+// latency-bound (ncu, session 9); above it a thread per target fills the GPU.
+inline constexpr int64_t kWarpPerTargetMax = 32768;
+
 // Neighbours within `radius` among the points of `sourceGrid` (built over the
 // source positions with cell size >= radius/2, usually = radius) of every
 // target point. Resident on the grid's device.

@@ -2,6 +2,7 @@
 #include "film/pair_table.h"
 
 #include "core/parallel.h"
+#include "core/warp.h"
 
 namespace rime::film {
 
@@ -9,20 +10,16 @@ namespace {
 
 // Free functions: nvcc's extended lambdas cannot live in constructors.
 //
-// On CUDA a warp per target where the targets are few (E at 20k L: 1 200 targets walking ~50
-// neighbours each, a thread per target left both passes latency-bound: ncu, session 9); the
-// table is the same either way.
-constexpr int64_t kWarp = 32;
-constexpr int64_t kFewTargets = 32768;
-
-bool warpPerTarget(core::Device device, int64_t n) { return device == core::Device::Cuda && n <= kFewTargets; }
+// On CUDA a warp per target where the targets are few (kWarpPerTargetMax); the table is the
+// same either way.
+bool warpPerTarget(core::Device device, int64_t n) { return device == core::Device::Cuda && n <= kWarpPerTargetMax; }
 
 void countPairs(core::Device device, const OperatorContext c, uint64_t* count) {
     const int64_t n = c.targetCount;
     if (warpPerTarget(device, n)) {
-        core::ParallelFor(device, (n + 1) * kWarp, RIME_XPU_LAMBDA(int64_t t) {
-            const int64_t i = t / kWarp;
-            const int lane = static_cast<int>(t % kWarp);
+        core::ParallelFor(device, (n + 1) * core::kWarpLanes, RIME_XPU_LAMBDA(int64_t t) {
+            const int64_t i = t / core::kWarpLanes;
+            const int lane = static_cast<int>(t % core::kWarpLanes);
             uint32_t k = 0;
             if (i < n) k = c.forEachPairInWarp(i, lane, [](uint32_t, const core::Vec3f&, float, uint32_t) {});
             if (lane == 0) count[i] = k;
@@ -51,11 +48,11 @@ void fillPairs(core::Device device, const OperatorContext c, const uint64_t* off
                uint32_t* source, core::Vec3f* gradW, core::Vec3f* gradWSource, float* lap) {
     const int64_t n = c.targetCount;
     if (warpPerTarget(device, n)) {
-        core::ParallelFor(device, n * kWarp, RIME_XPU_LAMBDA(int64_t t) {
-            const int64_t i = t / kWarp;
+        core::ParallelFor(device, n * core::kWarpLanes, RIME_XPU_LAMBDA(int64_t t) {
+            const int64_t i = t / core::kWarpLanes;
             const uint64_t first = offsets[i];
             const core::Vec3f xa = c.targetP[i];
-            c.forEachPairInWarp(i, static_cast<int>(t % kWarp),
+            c.forEachPairInWarp(i, static_cast<int>(t % core::kWarpLanes),
                                 [&](uint32_t b, const core::Vec3f& gw, float r3, uint32_t rank) {
                                     storePair(c, xa, first + rank, b, gw, r3, source, gradW, gradWSource, lap);
                                 });

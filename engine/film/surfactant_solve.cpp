@@ -148,21 +148,27 @@ core::Buffer<double> SurfactantSystem::rhs(core::Span<const Vec3f> velocity,
     return out;
 }
 
-SparseMatrix SurfactantSystem::matrix() const {
+SparseMatrixView SurfactantSystem::assemble(core::Buffer<double>& values, core::Buffer<double>& diagonal) const {
     if (mParams.laplacian != SurfactantLaplacian::Pair)
         throw Error("surfactant system: an explicit matrix needs the pair Laplacian");
-    const int64_t n = mC.targetCount, nnz = mPairs.pairCount();
+    const int64_t n = mC.targetCount;
     const PairView pv = mPairs.view();
+    values = core::Buffer<double>(mDevice, mPairs.pairCount());
+    diagonal = core::Buffer<double>(mDevice, n);
+    detail::surfactantEntries(mDevice, n, pv, mC.source.area, mC0.data(), mK.data(), mB.data(), values.data(),
+                              diagonal.data());
+    return SparseMatrixView{n, pv.offsets, pv.source, values.data(), diagonal.data()};
+}
+
+SparseMatrix SurfactantSystem::matrix() const {
+    const int64_t n = mC.targetCount, nnz = mPairs.pairCount();
     SparseMatrix a;
+    const SparseMatrixView entries = assemble(a.values, a.diagonal);
     a.rows = n;
     a.offsets = core::Buffer<uint64_t>(mDevice, n + 1);
     a.columns = core::Buffer<uint32_t>(mDevice, nnz);
-    a.values = core::Buffer<double>(mDevice, nnz);
-    a.diagonal = core::Buffer<double>(mDevice, n);
-    core::deviceCopy(a.offsets.data(), mDevice, pv.offsets, mDevice, sizeof(uint64_t) * static_cast<size_t>(n + 1));
-    if (nnz) core::deviceCopy(a.columns.data(), mDevice, pv.source, mDevice, sizeof(uint32_t) * static_cast<size_t>(nnz));
-    detail::surfactantEntries(mDevice, n, pv, mC.source.area, mC0.data(), mK.data(), mB.data(), a.values.data(),
-                              a.diagonal.data());
+    core::deviceCopy(a.offsets.data(), mDevice, entries.offsets, mDevice, sizeof(uint64_t) * static_cast<size_t>(n + 1));
+    if (nnz) core::deviceCopy(a.columns.data(), mDevice, entries.columns, mDevice, sizeof(uint32_t) * static_cast<size_t>(nnz));
     return a;
 }
 

@@ -60,6 +60,11 @@ public:
     // pair k (source b) is b_i . grad W(i,b) a_b + k_i w_k, the diagonal c0_i minus their sum.
     // The pair Laplacian only (the composed one couples second neighbours).
     SparseMatrix matrix() const;
+    // The same entries, into `values` (one per cached pair) and `diagonal` (one per row), both
+    // reallocated on this system's device, as a view whose rows are the pair table's own
+    // (borrowed, valid while this system lives): matrix() without copying the offsets and
+    // columns, for a solve that keeps nothing.
+    SparseMatrixView assemble(core::Buffer<double>& values, core::Buffer<double>& diagonal) const;
 
     int64_t size() const { return mC.targetCount; }
     const core::Buffer<double>& c0() const { return mC0; }

@@ -115,8 +115,8 @@ KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const Tang
             r = solveLinear(d, a, rhs, gamma, opt);
         }
     } else if (fused) {
-        const SparseMatrix a = system.matrix();
-        r = bicgstab(d, a.view(), rhs, gamma, opt);
+        core::Buffer<double> values, diagonal;
+        r = bicgstab(d, system.assemble(values, diagonal), rhs, gamma, opt);
     } else {
         r = system.solve(rhs, gamma, opt);
     }
