@@ -10,6 +10,7 @@
 //   RowFoldReduceThen(device, n, offsets, id, term, op, finish, uid, uop, then)
 //                                          the same, finish's values reduced and handed to then()
 //   ExclusiveScan(device, in, out, n)      prefix sums, returns the total
+//   ExclusiveScanOnDevice(device, in, out, n)  the same, the total left on the device
 //   SortByKey(device, keys, values, n)     stable radix sort of (key, value)
 //   Compact(device, n, pred, outIndices)   stable list of i with pred(i)
 //
@@ -215,6 +216,9 @@ int64_t ExclusiveScan(Device device, const int64_t* in, int64_t* out, int64_t n)
 uint64_t ExclusiveScan(Device device, const uint64_t* in, uint64_t* out, int64_t n);
 float ExclusiveScan(Device device, const float* in, float* out, int64_t n);
 double ExclusiveScan(Device device, const double* in, double* out, int64_t n);
+// ExclusiveScan without reading the total back: nothing waits. With a trailing zero in `in`,
+// out[n - 1] is the total, still on the device.
+void ExclusiveScanOnDevice(Device device, const uint64_t* in, uint64_t* out, int64_t n);
 
 // Stable sort of `values` by `keys` (both permuted in place). Only the low
 // `keyBits` bits of each key are significant (fewer bits, fewer passes);

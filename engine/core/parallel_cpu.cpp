@@ -149,6 +149,14 @@ RIME_DEFINE_SCAN(float)
 RIME_DEFINE_SCAN(double)
 #undef RIME_DEFINE_SCAN
 
+void ExclusiveScanOnDevice(Device device, const uint64_t* in, uint64_t* out, int64_t n) {
+    if (device == Device::Cuda) {
+        RIME_CUDA_OR(cuda::exclusiveScanOnDevice(in, out, n), "ExclusiveScanOnDevice");
+    }
+    detail::countLaunch();
+    cpuExclusiveScan(in, out, n);
+}
+
 void SortByKey(Device device, uint32_t* keys, uint32_t* values, int64_t n, int keyBits) {
     if (device == Device::Cuda) {
         RIME_CUDA_OR(cuda::sortByKey(keys, values, n, keyBits), "SortByKey");

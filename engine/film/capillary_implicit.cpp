@@ -3,6 +3,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/warp.h"
 #include "film/sparse_matrix.h"
 #include "film/tangential.h"
 
@@ -74,22 +75,30 @@ KrylovResult implicitCapillary(core::Device d, const NormalFields& f, const Neig
     core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
         cd[i] = scale * surfaceTension(gamma0, sR, T[i], G[i]) * im[i];
     });
-    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+    // A warp per row on CUDA (core::WarpRows: a thread walking its row alone took 41 us at 1 200
+    // rows, ncu, session 10); the CPU's plain row loop.
+    core::WarpRows(d, n, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
         const bool pinnedRow = pin && pin[i];
+        const uint64_t first = nb.begin(i) + static_cast<uint64_t>(lane), step = static_cast<uint64_t>(lanes);
         if (assembled) {
             const double ci = pinnedRow ? 0.0 : cd[i];
-            for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) val[k] = ci * static_cast<double>(J[k]);
-            diag[i] = 1.0;
+            for (uint64_t k = first; k < nb.end(i); k += step) val[k] = ci * static_cast<double>(J[k]);
+            if (lane == 0) diag[i] = 1.0;
         }
         if (pinnedRow) {
-            b[i] = 0.0;
-            xd[i] = 0.0;
+            if (lane == 0) {
+                b[i] = 0.0;
+                xd[i] = 0.0;
+            }
             return;
         }
         double s = 0.0;
-        for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) s += static_cast<double>(J[k]) * v0[nb.indices[k]];
-        b[i] = static_cast<double>(v[i]) - cd[i] * s;
-        xd[i] = v[i];  // v* is a good first guess: the implicit part is a correction
+        for (uint64_t k = first; k < nb.end(i); k += step) s += static_cast<double>(J[k]) * v0[nb.indices[k]];
+        s = core::WarpSum(s, lanes);
+        if (lane == 0) {
+            b[i] = static_cast<double>(v[i]) - cd[i] * s;
+            xd[i] = v[i];  // v* is a good first guess: the implicit part is a correction
+        }
     });
     KrylovOptions options;
     options.tolerance = p.capillaryTolerance;

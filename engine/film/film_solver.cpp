@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -97,9 +98,10 @@ void composeVelocity(core::Device d, ParticleSet& e, const float* vn, const Vec3
 // average over L's E neighbours of divE (eq. (12)'s divergence of E's velocity, normal motion
 // included), or, with divE null, t1.C t1 + t2.C t2 (the APIC matrix is the fitted velocity
 // gradient in L's tangent plane). Then MELP's relaxation toward E's thickness at L (Shepard
-// over the same neighbours) and the temperature relaxation. Returns max |div_s v|.
-double updateLScalars(core::Device d, ParticleSet& l, const ParticleSet& e, const float* etaE,
-                      const float* divE, const Neighborhood& lToE, FilmParams p, double dt) {
+// over the same neighbours) and the temperature relaxation. max |div_s v| into *maxDilation
+// (resident on d: read with the substep's other scalars).
+void updateLScalars(core::Device d, ParticleSet& l, const ParticleSet& e, const float* etaE, const float* divE,
+                    const Neighborhood& lToE, FilmParams p, double dt, double* maxDilation) {
     const NeighborView nb = lToE.view();
     const float h = lToE.radius;
     const Vec3f* xl = l.data<Attr::Position>();
@@ -112,7 +114,7 @@ double updateLScalars(core::Device d, ParticleSet& l, const ParticleSet& e, cons
     const Vec3f* xe = e.data<Attr::Position>();
     const double relax = 1.0 - exp(-p.thicknessRelaxationRate * dt);
     const double tRelax = 1.0 - exp(-p.temperatureRelaxationRate * dt);
-    return core::Reduce(
+    core::ReduceInto(
         d, l.size(), 0.0,
         RIME_XPU_LAMBDA(int64_t i)->double {
             double sw = 0.0, se = 0.0, sd = 0.0;
@@ -140,17 +142,18 @@ double updateLScalars(core::Device d, ParticleSet& l, const ParticleSet& e, cons
             T[i] = static_cast<float>(T[i] + tRelax * (target - T[i]));
             return fabs(div);
         },
-        MaxD{});
+        MaxD{}, maxDilation);
 }
 
-// E moves with its normal velocity plus the tangential part of `drift` (the film's mean
-// velocity for a free bubble, else 0).
-void advectE(core::Device d, ParticleSet& e, const float* vn, Vec3f drift, double dt) {
+// E moves with its normal velocity plus the tangential part of *drift (resident on d: the
+// film's mean velocity for a free bubble; null: 0).
+void advectE(core::Device d, ParticleSet& e, const float* vn, const Vec3f* driftAt, double dt) {
     Vec3f* x = e.data<Attr::Position>();
     const Vec3f* N = e.data<Attr::Normal>();
     const float fdt = static_cast<float>(dt);
     core::ParallelFor(d, e.size(), RIME_XPU_LAMBDA(int64_t i) {
         const Vec3f n = N[i];
+        const Vec3f drift = driftAt ? *driftAt : Vec3f{};
         x[i] += (n * vn[i] + drift - n * dot(drift, n)) * fdt;
     });
 }
@@ -170,18 +173,21 @@ struct SumAreaMoment {
     }
 };
 
-// The area-weighted mean of E's velocity (double, fixed order).
-Vec3f meanVelocity(core::Device d, const ParticleSet& e) {
+// The area-weighted mean of E's velocity (double, fixed order), into *out (resident on d):
+// advectE reads it there, so nothing waits.
+void meanVelocityInto(core::Device d, const ParticleSet& e, Vec3f* out) {
     const float* A = e.data<Attr::Area>();
     const Vec3f* v = e.data<Attr::Velocity>();
-    const AreaMoment m = core::Reduce(
+    core::ReduceThen(
         d, e.size(), AreaMoment{},
         RIME_XPU_LAMBDA(int64_t i)->AreaMoment {
             const double a = A[i];
             return {a, a * v[i].x, a * v[i].y, a * v[i].z};
         },
-        SumAreaMoment{});
-    return {static_cast<float>(m.x / m.area), static_cast<float>(m.y / m.area), static_cast<float>(m.z / m.area)};
+        SumAreaMoment{},
+        RIME_XPU_LAMBDA(AreaMoment m) {
+            *out = {static_cast<float>(m.x / m.area), static_cast<float>(m.y / m.area), static_cast<float>(m.z / m.area)};
+        });
 }
 
 void advectL(core::Device d, ParticleSet& l, double dt) {
@@ -480,7 +486,7 @@ void validate(const FilmSetup& s) {
 FilmSolver::FilmSolver(core::Device device, FilmSetup setup)
     : mDevice(device), mSetup(std::move(setup)), mP(mSetup.params), mE(SetKind::E, device),
       mL(SetKind::L, device), mEGrid(device), mLGrid(device), mESave(SetKind::E, device),
-      mLSave(SetKind::L, device), mPhases(device) {
+      mLSave(SetKind::L, device), mPhases(device), mReadback(device, 1) {
     validate(mSetup);
     const FilmSetup& s = mSetup;
     // Both sets on the same analytic surface with exact normals; areas from the density.
@@ -680,15 +686,17 @@ void FilmSolver::restore(const std::byte* bytes, std::size_t size) {
 void FilmSolver::updateSurface() {
     const core::Device d = mDevice;
     const float h = static_cast<float>(mH);
+    // The three lists depend on the positions alone: searched together, they cost one wait for
+    // their sizes instead of three.
     mEGrid.build(mE.span<Attr::Position>(), h);
-    mESelf = findNeighbors(mEGrid, mE.span<Attr::Position>(), h);
-    mPhases.mark("E neighbours");
+    mLGrid.build(mL.span<Attr::Position>(), h);
+    const NeighborQuery lists[] = {{&mEGrid, mE.span<Attr::Position>(), h, &mESelf},
+                                   {&mEGrid, mL.span<Attr::Position>(), h, &mLToE},
+                                   {&mLGrid, mE.span<Attr::Position>(), h, &mEToL}};
+    findNeighbors(lists);
+    mPhases.mark("neighbour lists");
     updateGeometry(mE, mESelf);
     mPhases.mark("E geometry");
-    mLGrid.build(mL.span<Attr::Position>(), h);
-    mLToE = findNeighbors(mEGrid, mL.span<Attr::Position>(), h);
-    mEToL = findNeighbors(mLGrid, mE.span<Attr::Position>(), h);
-    mPhases.mark("L-E neighbours");
     transferWeightSums(d, mL.span<Attr::Position>(), mE.span<Attr::Position>(), mLToE, mWeightSums.span());
     splatConservative(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL, mWeightSums.span(),
                       mL.span<Attr::Volume>(), mEVolume.span());
@@ -709,7 +717,13 @@ void FilmSolver::updateSurface() {
 }
 
 void FilmSolver::substep(double dt) {
+    runSubstep(dt);
+    readBack(dt, false);
+}
+
+void FilmSolver::runSubstep(double dt) {
     const core::Device d = mDevice;
+    Readback* back = mReadback.data();
     const int64_t ne = mE.size();
     // 1. Normal dynamics on E.
     NormalFields nf{mE.span<Attr::Position>(),  mE.span<Attr::Normal>(),      mE.span<Attr::Velocity>(),
@@ -780,15 +794,14 @@ void FilmSolver::substep(double dt) {
         surfaceDivergence(d, selfContext(mE, mESelf), vE, vE, mEDivergence.span());
         divE = mEDivergence.data();
     }
-    mMaxDilation = film_solver_kernels::updateLScalars(d, mL, mE, mESplatThickness.data(), divE, mLToE, mP, dt);
+    film_solver_kernels::updateLScalars(d, mL, mE, mESplatThickness.data(), divE, mLToE, mP, dt, &back->maxDilation);
     mPhases.mark("E -> L gather, L scalars");
     // 4. Advect, project L onto E's surface, redistribute E.
-    if (mSetup.closed)
-        mGasVolume += dt * volumeFlux(d, mE.span<Attr::Area>(), core::Span<const float>(vnMove, ne));
+    if (mSetup.closed) volumeFluxInto(d, mE.span<Attr::Area>(), core::Span<const float>(vnMove, ne), &back->volumeFlux);
     // A free bubble's E also follow its mean (drift) velocity tangentially: with the normal
     // motion alone they slide to the lee side of a drifting bubble (docs/film-dynamics.md).
-    const Vec3f drift = pins ? Vec3f{} : film_solver_kernels::meanVelocity(d, mE);
-    film_solver_kernels::advectE(d, mE, vnMove, drift, dt);
+    if (!pins) film_solver_kernels::meanVelocityInto(d, mE, &back->drift);
+    film_solver_kernels::advectE(d, mE, vnMove, pins ? nullptr : &back->drift, dt);
     film_solver_kernels::advectL(d, mL, dt);
     projectOntoSurface(d, mL.span<Attr::Position>(), mL.span<Attr::Normal>(), mE.span<Attr::Position>(), mLToE,
                        mLPinned.span());
@@ -804,25 +817,51 @@ void FilmSolver::substep(double dt) {
     mLastDt = dt;
 }
 
-StepLimits FilmSolver::limits() const {
-    // The four maxima stay on the device until one copy brings them all: one wait, not four.
-    core::Buffer<double> maxima(mDevice, 4);
-    double* m = maxima.data();
-    film_solver_kernels::maxSpeedInto(mDevice, mE.data<Attr::Velocity>(), mE.size(), m);
-    film_solver_kernels::maxSpeedInto(mDevice, mL.data<Attr::Velocity>(), mL.size(), m + 1);
-    film_solver_kernels::maxCapillarySpeedInto(mDevice, mE, mEConcentration.data(), mP, m + 2);
+void FilmSolver::queueLimitInputs(Readback* r) const {
+    film_solver_kernels::maxSpeedInto(mDevice, mE.data<Attr::Velocity>(), mE.size(), &r->speedE);
+    film_solver_kernels::maxSpeedInto(mDevice, mL.data<Attr::Velocity>(), mL.size(), &r->speedL);
+    film_solver_kernels::maxCapillarySpeedInto(mDevice, mE, mEConcentration.data(), mP, &r->capillarySpeed);
     const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
                               mE.span<Attr::Velocity>()};
-    definitenessRateInto(mDevice, selfContext(mE, mESelf), tf, mP, m + 3);
-    double host[4];
-    core::deviceCopy(host, core::Device::Cpu, m, mDevice, sizeof(host));  // the one wait
+    definitenessRateInto(mDevice, selfContext(mE, mESelf), tf, mP, &r->definitenessRate);
+}
+
+StepLimits FilmSolver::limitsFrom(const Readback& r) const {
     StepInputs in;
     in.spacing = mSpacing;
-    in.maxSpeed = std::max(host[0], host[1]);
-    in.capillarySpeed = host[2];
-    in.definitenessRate = host[3];
+    in.maxSpeed = std::max(r.speedE, r.speedL);
+    in.capillarySpeed = r.capillarySpeed;
+    in.definitenessRate = r.definitenessRate;
     in.maxDilation = mMaxDilation;
     return stepLimits(mP, in);
+}
+
+StepLimits FilmSolver::limits() const {
+    // The four maxima stay on the device until one copy brings them all: one wait, not four.
+    core::Buffer<Readback> back(mDevice, 1);
+    queueLimitInputs(back.data());
+    Readback host;
+    core::deviceCopy(&host, core::Device::Cpu, back.data(), mDevice, offsetof(Readback, maxDilation));  // the one wait
+    return limitsFrom(host);
+}
+
+FilmSolver::Readback FilmSolver::readBack(double dt, bool guardScans) {
+    Readback* r = mReadback.data();
+    queueLimitInputs(r);
+    if (guardScans) {
+        // L first: it is the material set, where a bad value starts (E's fields are averages of
+        // L's and would name a neighbour of the culprit).
+        scanParticles(mDevice, mL.span<Attr::Position>(), mL.span<Attr::Velocity>(), mL.span<Attr::Thickness>(),
+                      mWeightSums.span(), mP, &r->lFault);
+        scanParticles(mDevice, mE.span<Attr::Position>(), mE.span<Attr::Velocity>(), mE.span<Attr::Thickness>(), {},
+                      mP, &r->eFault);
+        film_solver_kernels::firstNonPositiveTensionInto(mDevice, mE, mEConcentration.data(), mP, &r->tension);
+    }
+    Readback host;
+    core::deviceCopy(&host, core::Device::Cpu, r, mDevice, sizeof(host));  // the substep's one wait
+    mMaxDilation = host.maxDilation;
+    if (mSetup.closed) mGasVolume += dt * host.volumeFlux;
+    return host;
 }
 
 void FilmSolver::saveState() {
@@ -874,10 +913,14 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
         mDtScaleStep = mStep;
         core::logWarning(failure, "; substep halved");
     };
+    // The limits of the next substep, from the last substep's read-back (none at first and after
+    // a restore: then limits() measures them, one more wait).
+    std::optional<StepLimits> next;
     while (mTime < target) {
         const double remaining = target - mTime;
         mPhases.restart();
-        const StepLimits measured = limits();
+        const StepLimits measured = next ? *next : limits();
+        next.reset();
         mPhases.mark("step limits");
         const double limit = measured.limit();
         const bool forced = mSetup.timeStep > 0;
@@ -894,31 +937,11 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
         }
         if (mSetup.guard) saveState();
         mPhases.mark("guard: save state");
-        substep(dt);
+        runSubstep(dt);
+        // Every check's scan and the next limits stay on the device; one copy reads them all.
+        const Readback scan = readBack(dt, mSetup.guard);
+        mPhases.mark("read back");
         if (mSetup.guard) {
-            // L first: it is the material set, where a bad value starts (E's fields are
-            // averages of L's and would name a neighbour of the culprit).
-            // Every check's scan stays on the device; one copy reads them all (one wait).
-            struct GuardScan {
-                int64_t lFault, eFault, tension;
-                double speedE, speedL;
-            };
-            const GuardScan scan = core::readBack<GuardScan>(mDevice, [&](GuardScan* s) {
-                // Device addresses of the members (offsetof: the pointer is not dereferenced here).
-                auto field = [s](size_t offset) { return reinterpret_cast<char*>(s) + offset; };
-                auto faultAt = [&](size_t offset) { return reinterpret_cast<int64_t*>(field(offset)); };
-                auto speedAt = [&](size_t offset) { return reinterpret_cast<double*>(field(offset)); };
-                scanParticles(mDevice, mL.span<Attr::Position>(), mL.span<Attr::Velocity>(),
-                              mL.span<Attr::Thickness>(), mWeightSums.span(), mP, faultAt(offsetof(GuardScan, lFault)));
-                scanParticles(mDevice, mE.span<Attr::Position>(), mE.span<Attr::Velocity>(),
-                              mE.span<Attr::Thickness>(), {}, mP, faultAt(offsetof(GuardScan, eFault)));
-                film_solver_kernels::firstNonPositiveTensionInto(mDevice, mE, mEConcentration.data(), mP,
-                                                                 faultAt(offsetof(GuardScan, tension)));
-                film_solver_kernels::maxSpeedInto(mDevice, mE.data<Attr::Velocity>(), mE.size(),
-                                                  speedAt(offsetof(GuardScan, speedE)));
-                film_solver_kernels::maxSpeedInto(mDevice, mL.data<Attr::Velocity>(), mL.size(),
-                                                  speedAt(offsetof(GuardScan, speedL)));
-            });
             std::string failure;
             GuardFinding f = describeFault(mDevice, scan.lFault, mL.span<Attr::Position>(), mL.span<Attr::Velocity>(),
                                            mL.span<Attr::Thickness>(), mWeightSums.span());
@@ -970,6 +993,7 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
                 continue;
             }
         }
+        next = limitsFrom(scan);
         failuresInARow = 0;
         mTime = dt == remaining ? target : mTime + dt;
         ++mStep;

@@ -152,6 +152,20 @@ public:
     void restore(const std::byte* bytes, std::size_t size);
 
 private:
+    // What a substep leaves on the device for the host, brought over in one copy at its end
+    // (readBack): the limits of the next substep, this substep's dilation and gas flux, and the
+    // guard's scans. Why: each separate read was a wait for the device, 13 a substep at 20k L.
+    struct Readback {
+        double speedE = 0, speedL = 0, capillarySpeed = 0, definitenessRate = 0;  // first: limits() reads these
+        double maxDilation = 0, volumeFlux = 0;
+        int64_t lFault = -1, eFault = -1, tension = -1;
+        core::Vec3f drift{};  // E's mean velocity (advectE reads it on the device)
+    };
+    void runSubstep(double dt);  // queues the substep; reads nothing back
+    // The one wait of a substep: settles mMaxDilation and mGasVolume (dt: the substep's).
+    Readback readBack(double dt, bool guardScans);
+    void queueLimitInputs(Readback* r) const;
+    StepLimits limitsFrom(const Readback& r) const;
     void updateSurface();
     void saveState();
     void restoreState();
@@ -189,6 +203,7 @@ private:
     ParticleSet mESave, mLSave;
     double mGasVolumeSave = 0, mMaxDilationSave = 0;
     core::PhaseTimer mPhases;
+    core::Buffer<Readback> mReadback;  // one, on the device
 };
 
 }  // namespace rime::film

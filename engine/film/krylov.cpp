@@ -9,7 +9,7 @@
 #include "core/parallel.h"
 #include "film/sparse_matrix.h"
 #if defined(RIME_XPU_LAUNCH)
-#include "film/krylov_persistent.cuh"
+#include "film/krylov_cluster.cuh"
 #endif
 
 namespace rime::film {
@@ -361,6 +361,16 @@ void fusedHalfStepPreconditioned(core::Device d, int64_t n, SparseMatrixView A, 
         DotPair{}, SumPair{}, RIME_XPU_LAMBDA(DotPair tts) { setOmega(sc, tts); });
 }
 
+// The scalar steps of an iteration, for the cluster kernel (krylov_cluster.cuh): the same
+// functions as the launched passes'.
+struct IterationSteps {
+    RIME_XPU_INLINE static void alpha(BiCgStabScalars* sc, double r0v) { setAlpha(sc, r0v); }
+    RIME_XPU_INLINE static void omega(BiCgStabScalars* sc, double tt, double ts) { setOmega(sc, DotPair{tt, ts}); }
+    RIME_XPU_INLINE static void finish(BiCgStabScalars* sc, double rr, double rr0) {
+        finishIteration(sc, DotPair{rr, rr0});
+    }
+};
+
 // The true residual ||b - A x|| / ||b|| into the scalars.
 void fusedTrueResidual(core::Device d, int64_t n, SparseMatrixView A, const double* b, const double* x,
                        BiCgStabScalars* sc) {
@@ -395,21 +405,15 @@ KrylovResult bicgstab(core::Device d, const SparseMatrixView& A, const core::Buf
     BiCgStabScalars* sc = scalars.data();
     fusedSetUp(d, n, A, b, x, r, r0, pBuf[0].data(), vBuf[0].data(), opt.tolerance, sc);
 #if defined(RIME_XPU_LAUNCH)
-    // Up to kPersistentMaxRows rows: measured on the H100 (session 9, the bench's bubble), the
-    // persistent kernel made the 20k frame (1 200 rows) 1.28x faster and the 200k frame (12 000
-    // rows, whose co-resident grid walks several rows a warp) 1.33x slower.
-    constexpr int64_t kPersistentMaxRows = 4096;
-    if (!M && d == core::Device::Cuda && opt.persistentKernel && n <= kPersistentMaxRows) {
-        // The iterations in one kernel; the set-up above and the true residual below as usual.
-        constexpr int64_t kMaxBlocks = 4096;
-        core::Buffer<double> partials(d, 6 * kMaxBlocks);
-        core::Buffer<unsigned> barrier(d, 2);
-        barrier.zero();
-        const persistent::Vectors vec{b, r0, x, r, {pBuf[0].data(), pBuf[1].data()}, {vBuf[0].data(), vBuf[1].data()},
-                                      s, t};
-        int64_t blocks = 0;
-        if (persistent::launchBicgstab(A, vec, sc, partials.data(), partials.size(), barrier.data(),
-                                       opt.maxIterations, &blocks)) {
+    // Up to cluster::kMaxRows (4 096) rows: the iterations in one kernel on one thread-block
+    // cluster (krylov_cluster.cuh); the set-up above and the true residual below as usual.
+    // Measured on the H100 (session 10, the bench's bubble, 1 200 rows): 20k frames 7.50 ms
+    // against 8.23 ms with session 9's grid-wide persistent kernel and 8.90 ms with the launched
+    // passes, in the same call. Larger systems keep the launched passes: session 9's grid kernel
+    // was 1.33x slower at 12 000 rows, and one cluster has at most 16 SMs.
+    if (!M && d == core::Device::Cuda && opt.persistentKernel) {
+        const cluster::Vectors vec{r0, x, r, pBuf[0].data(), vBuf[0].data()};
+        if (cluster::launchBicgstab<BiCgStabScalars, IterationSteps>(A, vec, sc, opt.maxIterations)) {
             fusedTrueResidual(d, n, A, b, x, sc);
             return finishSolve(d, scalars, xBuf, opt);
         }

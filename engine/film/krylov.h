@@ -43,8 +43,8 @@ struct KrylovOptions {
     // iterate does not depend on it.
     int expectedIterations = 0;
     // The assembled-matrix BiCGSTAB without a preconditioner on CUDA, up to 4 096 rows: the
-    // whole solve in one persistent kernel (krylov_persistent.cuh) where the device allows a
-    // cooperative launch; false: three launches an iteration. The CPU ignores it.
+    // whole solve in one kernel on one thread-block cluster (krylov_cluster.cuh) where the device
+    // allows it; false: three launches an iteration. The CPU ignores it.
     bool persistentKernel = true;
 };
 

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 
 #include "core/buffer.h"
 #include "core/device.h"
@@ -48,5 +49,19 @@ inline constexpr int64_t kWarpPerTargetMax = 32768;
 // target point. Resident on the grid's device.
 Neighborhood findNeighbors(const spatial::HashGrid& sourceGrid, core::Span<const core::Vec3f> targets,
                            float radius);
+
+// One list of a batch: the neighbours within `radius` among sourceGrid's points of every target,
+// into *out.
+struct NeighborQuery {
+    const spatial::HashGrid* sourceGrid = nullptr;
+    core::Span<const core::Vec3f> targets;
+    float radius = 0.0f;
+    Neighborhood* out = nullptr;
+};
+inline constexpr int kMaxNeighborQueries = 4;
+
+// Up to kMaxNeighborQueries lists, each the same as findNeighbors', with one wait for the device
+// (the host learns all their sizes in one copy) instead of one each. All on one device.
+void findNeighbors(std::span<const NeighborQuery> queries);
 
 }  // namespace rime::film

@@ -52,9 +52,22 @@ void normalForces(core::Device d, const NormalFields& f, const FilmParams& p, do
     });
 }
 
-double applyGasPressure(core::Device d, core::Span<const float> area, core::Span<const float> invMass,
-                        double pressure, double volume, double dt, core::Span<float> vn,
-                        core::Span<float> vMove, core::Span<const uint8_t> pinned) {
+namespace {
+
+// The gas step's two sums: S = sum a u, Q = sum a / m (each component in Reduce's order: the bits
+// of two separate sums).
+struct GasSums {
+    double S = 0, Q = 0;
+};
+struct SumGasSums {
+    RIME_XPU_INLINE GasSums operator()(const GasSums& a, const GasSums& b) const { return {a.S + b.S, a.Q + b.Q}; }
+};
+
+}  // namespace
+
+void applyGasPressure(core::Device d, core::Span<const float> area, core::Span<const float> invMass, double pressure,
+                      double volume, double dt, core::Span<float> vn, core::Span<float> vMove,
+                      core::Span<const uint8_t> pinned) {
     const int64_t n = area.size();
     const float* a = area.data();
     const float* im = invMass.data();
@@ -62,24 +75,27 @@ double applyGasPressure(core::Device d, core::Span<const float> area, core::Span
     float* vm = vMove.size() == n ? vMove.data() : nullptr;
     const uint8_t* pin = pinned.size() == n ? pinned.data() : nullptr;
     const float* u = vm ? vm : v;
-    const double S = core::Reduce(
-        d, n, 0.0,
-        RIME_XPU_LAMBDA(int64_t i)->double { return pin && pin[i] ? 0.0 : static_cast<double>(a[i]) * u[i]; },
-        Sum{});
-    const double Q = core::Reduce(
-        d, n, 0.0,
-        RIME_XPU_LAMBDA(int64_t i)->double { return pin && pin[i] ? 0.0 : static_cast<double>(a[i]) * im[i]; },
-        Sum{});
+    // p' - p stays on the device for the increment below: nothing waits.
+    core::Buffer<double> changeBuf(d, 1);
+    double* change = changeBuf.data();
     const double k = pressure / volume;  // -dp/dV of the isothermal gas
-    const double pNew = pressure - k * dt * S / (1.0 + k * dt * dt * Q);
-    const double change = pNew - pressure;
+    core::ReduceThen(
+        d, n, GasSums{},
+        RIME_XPU_LAMBDA(int64_t i)->GasSums {
+            if (pin && pin[i]) return GasSums{};
+            return {static_cast<double>(a[i]) * u[i], static_cast<double>(a[i]) * im[i]};
+        },
+        SumGasSums{},
+        RIME_XPU_LAMBDA(GasSums s) {
+            const double pNew = pressure - k * dt * s.S / (1.0 + k * dt * dt * s.Q);
+            *change = pNew - pressure;
+        });
     core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
         if (pin && pin[i]) return;
-        const float dv = static_cast<float>(dt * change * im[i]);
+        const float dv = static_cast<float>(dt * *change * im[i]);
         v[i] += dv;
         if (vm) vm[i] += dv;
     });
-    return pNew;
 }
 
 namespace {
@@ -146,12 +162,12 @@ void smoothTangentialVelocity(core::Device d, const NormalFields& f, const Neigh
     });
 }
 
-double volumeFlux(core::Device d, core::Span<const float> area, core::Span<const float> vn) {
+void volumeFluxInto(core::Device d, core::Span<const float> area, core::Span<const float> vn, double* out) {
     const float* a = area.data();
     const float* v = vn.data();
-    return core::Reduce(
-        d, area.size(), 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return static_cast<double>(a[i]) * v[i]; },
-        Sum{});
+    core::ReduceInto(
+        d, area.size(), 0.0, RIME_XPU_LAMBDA(int64_t i)->double { return static_cast<double>(a[i]) * v[i]; }, Sum{},
+        out);
 }
 
 double enclosedVolume(core::Device d, core::Span<const Vec3f> position, core::Span<const Vec3f> normal,

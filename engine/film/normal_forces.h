@@ -33,7 +33,7 @@ void normalForces(core::Device d, const NormalFields& f, const FilmParams& p, do
 // The implicit gas step, backward Euler on the pressure change: vn (and vMove) already carry
 // the current pressure p = C / V (normalForces); this solves
 //   p' = p - (p / V) dt sum_i a_i (u_i + dt (p' - p) / m_i),  u = vMove (or vn),
-// returns p' and adds dt (p' - p) / m_i to vn and, when given, to vMove, the velocity that
+// adds dt (p' - p) / m_i to vn and, when given, to vMove, the velocity that
 // moves the surface (the implicit capillary step's (v + v') / 2). At rest under a balanced
 // pressure nothing changes, and the gas's own stiff breathing mode (omega ~ sqrt(3 p_out /
 // (R m)) ~ 1e4 rad/s for 5 cm) is damped under either capillary step. Under the explicit step
@@ -42,9 +42,10 @@ void normalForces(core::Device d, const NormalFields& f, const FilmParams& p, do
 // Pinned points (`pinned`, may be empty) neither count in the sums nor get the increment: the
 // volume the step assumes is then exactly the volume the surface sweeps (the caller moves it
 // with vMove, or vn, as returned), which keeps the stiff gas loop backward Euler.
-double applyGasPressure(core::Device d, core::Span<const float> area, core::Span<const float> invMass,
-                        double pressure, double volume, double dt, core::Span<float> vn,
-                        core::Span<float> vMove = {}, core::Span<const uint8_t> pinned = {});
+// p' stays on the device (nothing waits); the caller's gas state follows from the volume flux.
+void applyGasPressure(core::Device d, core::Span<const float> area, core::Span<const float> invMass,
+                      double pressure, double volume, double dt, core::Span<float> vn,
+                      core::Span<float> vMove = {}, core::Span<const uint8_t> pinned = {});
 
 // XSPH on the normal velocity, vn_i += alpha sum_j a_j (vn_j - vn_i) W-bar_ij (MELP's
 // XSPH_V_Norm = 0.1): damps the sub-stencil modes that the curvature fit cannot see.
@@ -57,8 +58,9 @@ void smoothNormalVelocity(core::Device d, const NormalFields& f, const Neighborh
 void smoothTangentialVelocity(core::Device d, const NormalFields& f, const Neighborhood& self, float alpha,
                               core::Span<const core::Vec3f> u, core::Span<core::Vec3f> out);
 
-// sum_i a_i vn_i (the volume flux), in double, fixed order.
-double volumeFlux(core::Device d, core::Span<const float> area, core::Span<const float> vn);
+// sum_i a_i vn_i (the volume flux), in double, fixed order, into *out (resident on d): the
+// solver reads it with the substep's other scalars, in one wait.
+void volumeFluxInto(core::Device d, core::Span<const float> area, core::Span<const float> vn, double* out);
 
 // (1/3) sum_i a_i (x_i - c) . n_i about c = the area-weighted centroid, or `*about`: the volume
 // a closed E surface encloses (for a dome on a ground plane, c on the plane: the plane adds 0).

@@ -45,19 +45,22 @@ void surfactantCoefficients(core::Device d, const OperatorContext& c, core::Span
     });
 }
 
-// The entries of matrix(); a free function for nvcc's lambdas.
+// The entries of matrix(); a free function for nvcc's lambdas. A warp per row on CUDA
+// (core::WarpRows; a thread walking its row alone took 62 us at 1 200 rows, ncu, session 10).
 void surfactantEntries(core::Device d, int64_t n, const PairView pv, const float* area, const double* c0,
                        const double* k, const Vec3d* b, double* values, double* diagonal) {
-    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
+    core::WarpRows(d, n, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
         double offSum = 0.0;
-        for (uint64_t kk = pv.offsets[i]; kk < pv.offsets[i + 1]; ++kk) {
+        for (uint64_t kk = pv.offsets[i] + static_cast<uint64_t>(lane); kk < pv.offsets[i + 1];
+             kk += static_cast<uint64_t>(lanes)) {
             const Vec3f gw = pv.gradW[kk];
             const double a = (b[i].x * gw.x + b[i].y * gw.y + b[i].z * gw.z) * static_cast<double>(area[pv.source[kk]]) +
                              k[i] * static_cast<double>(pv.lapWeight[kk]);
             values[kk] = a;
             offSum += a;
         }
-        diagonal[i] = c0[i] - offSum;
+        offSum = core::WarpSum(offSum, lanes);
+        if (lane == 0) diagonal[i] = c0[i] - offSum;
     });
 }
 

@@ -70,6 +70,16 @@ T cubExclusiveScan(const T* in, T* out, int64_t n) {
     return static_cast<T>(host[0] + host[1]);
 }
 
+template <typename T>
+void cubExclusiveScanOnDevice(const T* in, T* out, int64_t n) {
+    if (n <= 0) return;
+    std::size_t tempBytes = 0;
+    RIME_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(nullptr, tempBytes, in, out, n));
+    ScratchLease scratch(tempBytes);
+    ::rime::core::detail::countLaunch();
+    RIME_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(scratch.data(), tempBytes, in, out, n));
+}
+
 // ---------------------------------------------------- floating-point scans ---
 //
 // The CPU backend's algorithm, step for step: (1) a serial sum of each
@@ -264,6 +274,7 @@ int64_t exclusiveScan(const int64_t* in, int64_t* out, int64_t n) {
 uint64_t exclusiveScan(const uint64_t* in, uint64_t* out, int64_t n) {
     return cubExclusiveScan(in, out, n);
 }
+void exclusiveScanOnDevice(const uint64_t* in, uint64_t* out, int64_t n) { cubExclusiveScanOnDevice(in, out, n); }
 float exclusiveScan(const float* in, float* out, int64_t n) {
     return blockedExclusiveScan(in, out, n);
 }

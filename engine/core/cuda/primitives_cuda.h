@@ -18,6 +18,8 @@ int64_t exclusiveScan(const int64_t* in, int64_t* out, int64_t n);
 uint64_t exclusiveScan(const uint64_t* in, uint64_t* out, int64_t n);
 float exclusiveScan(const float* in, float* out, int64_t n);
 double exclusiveScan(const double* in, double* out, int64_t n);
+// The integer scan without reading anything back (the host does not wait).
+void exclusiveScanOnDevice(const uint64_t* in, uint64_t* out, int64_t n);
 
 void sortByKey(uint32_t* keys, uint32_t* values, int64_t n, int keyBits);
 void sortByKey(uint64_t* keys, uint32_t* values, int64_t n, int keyBits);
