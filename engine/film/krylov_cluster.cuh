@@ -9,7 +9,7 @@
 // passes' scalar steps (alpha, omega and the iteration's end).
 //
 // Block b owns rows [b R, (b + 1) R) (R a power of two, at most kMaxRowsPerBlock) and keeps its
-// slices of the iteration's vectors (r, p, v, s, t) in its shared memory: a product gathers
+// slices of the iteration's vectors (r, p, v, s, t, x) in its shared memory: a product gathers
 // column j from block j / R's shared memory (distributed shared memory) instead of L2, whose
 // round trips were 44% of the stalls. Each row gets a group of 1 024 / R lanes (at most 32), so
 // every row of a block runs at once. The matrix stays in global memory (read-only, cached in L1
@@ -107,6 +107,8 @@ struct Slices {
     double v[2][kMaxRowsPerBlock];
     double s[kMaxRowsPerBlock];
     double t[kMaxRowsPerBlock];
+    double x[kMaxRowsPerBlock];  // the iterate, written back at the end: no global store in the
+                                 // loop for the barriers' release to wait for
 };
 
 template <typename Scalars, typename Steps, int kRowLanes>
@@ -138,6 +140,7 @@ __global__ void __launch_bounds__(kThreads, 1)
         mine.r[k] = g < n ? vec.r[g] : 0.0;
         mine.p[0][k] = g < n ? vec.p[g] : 0.0;
         mine.v[0][k] = g < n ? vec.v[g] : 0.0;
+        mine.x[k] = g < n ? vec.x[g] : 0.0;
     }
     cluster.sync();
     const uint64_t kBegin = row ? A.offsets[i] : 0, kEnd = row ? A.offsets[i + 1] : 0;
@@ -196,7 +199,7 @@ __global__ void __launch_bounds__(kThreads, 1)
         double rr = 0.0, rr0 = 0.0;
         if (leader) {
             const double si = mine.s[local];
-            vec.x[i] += alpha * pNew[local] + omegaNew * si;
+            mine.x[local] += alpha * pNew[local] + omegaNew * si;
             const double ri = si - omegaNew * mine.t[local];
             mine.r[local] = ri;
             rr = ri * ri;
@@ -206,6 +209,7 @@ __global__ void __launch_bounds__(kThreads, 1)
                       [](Scalars* c, double rrAll, double rr0All) { Steps::finish(c, rrAll, rr0All); });
         cur = 1 - cur;
     }
+    if (leader) vec.x[i] = mine.x[local];
     // No block may leave while another can still read its shared memory.
     cluster.sync();
     if (cluster.block_rank() == 0 && threadIdx.x == 0) *scalarsOut = sc;

@@ -12,8 +12,8 @@ namespace {
 
 // How a list is searched. On CUDA a warp per target where the sources are dense (E points among
 // L: hundreds of neighbours each), or where the targets are few (kWarpPerTargetMax); the lists
-// are the same either way. Dense sources: the lanes share each cell's points; sparse ones: the
-// lanes take the cells.
+// are the same either way. Dense sources: the lanes take 32 consecutive slots of the cells' points
+// laid end to end (forEachNeighborFlatInWarp); sparse ones: the lanes take the cells.
 struct SearchMode {
     bool warpPerTarget = false, denseSources = false;
 };
@@ -36,7 +36,7 @@ void countNeighbors(core::Device dev, const spatial::HashGridView grid, SearchMo
             const int lane = static_cast<int>(t % core::kWarpLanes);
             uint32_t c = 0;
             if (i < n)
-                c = dense ? spatial::forEachNeighborInWarp(grid, x[i], radius, lane, [](uint32_t, uint32_t) {})
+                c = dense ? spatial::forEachNeighborFlatInWarp(grid, x[i], radius, lane, [](uint32_t, uint32_t) {})
                           : spatial::forEachNeighborCellsInWarp(grid, x[i], radius, lane, [](uint32_t, uint32_t) {});
             if (lane == 0) offsets[i] = c;
         });
@@ -49,6 +49,52 @@ void countNeighbors(core::Device dev, const spatial::HashGridView grid, SearchMo
     });
 }
 
+// countNeighbors that also stores each target's first `capacity` neighbours (in order) at
+// padded[i capacity + rank]: the count and the list in one search.
+void searchPadded(core::Device dev, const spatial::HashGridView grid, SearchMode mode, const Vec3f* x, int64_t n,
+                  float radius, uint32_t capacity, uint64_t* offsets, uint32_t* padded) {
+    if (mode.warpPerTarget) {
+        const bool dense = mode.denseSources;
+        core::ParallelFor(dev, (n + 1) * core::kWarpLanes, RIME_XPU_LAMBDA(int64_t t) {
+            const int64_t i = t / core::kWarpLanes;
+            const int lane = static_cast<int>(t % core::kWarpLanes);
+            uint32_t c = 0;
+            if (i < n) {
+                uint32_t* row = padded + i * capacity;
+                auto put = [&](uint32_t j, uint32_t rank) {
+                    if (rank < capacity) row[rank] = j;
+                };
+                c = dense ? spatial::forEachNeighborFlatInWarp(grid, x[i], radius, lane, put)
+                          : spatial::forEachNeighborCellsInWarp(grid, x[i], radius, lane, put);
+            }
+            if (lane == 0) offsets[i] = c;
+        });
+        return;
+    }
+    core::ParallelFor(dev, n + 1, RIME_XPU_LAMBDA(int64_t i) {
+        uint64_t c = 0;
+        if (i < n) {
+            uint32_t* row = padded + i * capacity;
+            grid.forEachNeighbor(x[i], radius, [&](uint32_t j, const Vec3f&, float) {
+                if (c < capacity) row[c] = j;
+                ++c;
+            });
+        }
+        offsets[i] = c;
+    });
+}
+
+// The padded lists packed into compressed rows (every count <= capacity).
+void packPadded(core::Device dev, int64_t n, uint32_t capacity, const uint64_t* offsets, const uint32_t* padded,
+                uint32_t* indices) {
+    core::ParallelFor(dev, n * capacity, RIME_XPU_LAMBDA(int64_t s) {
+        const int64_t i = s / capacity;
+        const uint64_t rank = static_cast<uint64_t>(s % capacity);
+        const uint64_t begin = offsets[i];
+        if (begin + rank < offsets[i + 1]) indices[begin + rank] = padded[s];
+    });
+}
+
 void fillNeighbors(core::Device dev, const spatial::HashGridView grid, SearchMode mode, const Vec3f* x, int64_t n,
                    float radius, const uint64_t* offsets, uint32_t* indices) {
     if (mode.warpPerTarget) {
@@ -58,7 +104,7 @@ void fillNeighbors(core::Device dev, const spatial::HashGridView grid, SearchMod
             const uint64_t w = offsets[i];
             const int lane = static_cast<int>(t % core::kWarpLanes);
             auto put = [&](uint32_t j, uint32_t rank) { indices[w + rank] = j; };
-            if (dense) spatial::forEachNeighborInWarp(grid, x[i], radius, lane, put);
+            if (dense) spatial::forEachNeighborFlatInWarp(grid, x[i], radius, lane, put);
             else spatial::forEachNeighborCellsInWarp(grid, x[i], radius, lane, put);
         });
         return;
@@ -69,13 +115,35 @@ void fillNeighbors(core::Device dev, const spatial::HashGridView grid, SearchMod
     });
 }
 
-// totals[q] = the last offset of list q: the lists' sizes side by side, for one copy.
+// totals[q] = the last offset of list q: the lists' sizes side by side, for one copy (their
+// largest counts are already there, at totals[kMaxNeighborQueries + q]).
 struct ListEnds {
     const uint64_t* at[kMaxNeighborQueries] = {};
 };
 
 void gatherTotals(core::Device dev, ListEnds ends, int64_t count, uint64_t* totals) {
     core::ParallelFor(dev, count, RIME_XPU_LAMBDA(int64_t q) { totals[q] = *ends.at[q]; });
+}
+
+struct MaxU64 {
+    RIME_XPU_INLINE uint64_t operator()(uint64_t a, uint64_t b) const { return a > b ? a : b; }
+};
+
+void largestCount(core::Device dev, const uint64_t* counts, int64_t n, uint64_t* out) {
+    core::ReduceInto(dev, n, uint64_t(0), RIME_XPU_LAMBDA(int64_t i) { return counts[i]; }, MaxU64{}, out);
+}
+
+// A single search pass holds at most this many padded entries (uint32 each): 2M L's lists would
+// otherwise take ~0.8 GB of scratch.
+constexpr int64_t kMaxPaddedEntries = int64_t(1) << 26;
+
+// The padded pass's room per target: the last build's largest list and some slack; 0 (two
+// passes) without one.
+uint32_t paddedCapacity(const Neighborhood& last, int64_t n) {
+    if (last.largestList == 0 || last.targetCount() != n) return 0;
+    const uint64_t capacity = last.largestList + last.largestList / 8 + 8;
+    if (capacity > 0xFFFFFFFFull || static_cast<int64_t>(capacity) * n > kMaxPaddedEntries) return 0;
+    return static_cast<uint32_t>(capacity);
 }
 
 }  // namespace
@@ -85,7 +153,13 @@ void findNeighbors(std::span<const NeighborQuery> queries) {
     if (count == 0) return;
     if (count > kMaxNeighborQueries) throw Error("film neighbourhood: too many lists in one batch");
     const core::Device dev = queries[0].sourceGrid->device();
+    // Where the last build of a list says how long its rows get, one search counts and stores
+    // them at once (padded rows, packed after the wait); otherwise, or where a row outgrew the
+    // room, the count and the fill are two searches. The lists are the same either way.
     SearchMode modes[kMaxNeighborQueries];
+    uint32_t capacity[kMaxNeighborQueries] = {};
+    core::Buffer<uint32_t> padded[kMaxNeighborQueries];
+    core::Buffer<uint64_t> sizes(dev, 2 * kMaxNeighborQueries);  // totals, then largest counts
     ListEnds ends;
     for (int64_t q = 0; q < count; ++q) {
         const NeighborQuery& query = queries[q];
@@ -94,25 +168,38 @@ void findNeighbors(std::span<const NeighborQuery> queries) {
         const spatial::HashGridView grid = query.sourceGrid->view();
         const int64_t n = query.targets.size();
         Neighborhood& nb = *query.out;
+        capacity[q] = paddedCapacity(nb, n);
         nb.radius = query.radius;
         nb.offsets = core::Buffer<uint64_t>(dev, n + 1);
         modes[q] = modeFor(dev, grid, n);
-        countNeighbors(dev, grid, modes[q], query.targets.data(), n, query.radius, nb.offsets.data());
+        if (capacity[q] > 0) {
+            padded[q] = core::Buffer<uint32_t>(dev, n * capacity[q]);
+            searchPadded(dev, grid, modes[q], query.targets.data(), n, query.radius, capacity[q], nb.offsets.data(),
+                         padded[q].data());
+        } else {
+            countNeighbors(dev, grid, modes[q], query.targets.data(), n, query.radius, nb.offsets.data());
+        }
+        largestCount(dev, nb.offsets.data(), n, sizes.data() + kMaxNeighborQueries + q);
         core::ExclusiveScanOnDevice(dev, nb.offsets.data(), nb.offsets.data(), n + 1);
         ends.at[q] = nb.offsets.data() + n;
     }
-    // The one wait: every list's size, to allocate its indices.
-    core::Buffer<uint64_t> totalsOnDevice(dev, count);
-    gatherTotals(dev, ends, count, totalsOnDevice.data());
-    uint64_t totals[kMaxNeighborQueries];
-    core::deviceCopy(totals, core::Device::Cpu, totalsOnDevice.data(), dev, sizeof(uint64_t) * count);
+    // The one wait: every list's size (to allocate its indices) and its longest row.
+    gatherTotals(dev, ends, count, sizes.data());
+    uint64_t host[2 * kMaxNeighborQueries];
+    core::deviceCopy(host, core::Device::Cpu, sizes.data(), dev, sizeof(host));
     for (int64_t q = 0; q < count; ++q) {
         const NeighborQuery& query = queries[q];
-        if (totals[q] > 0xFFFFFFFFull) throw InputError("film neighbourhood: more than 2^32 pairs");
+        const uint64_t total = host[q], largest = host[kMaxNeighborQueries + q];
+        if (total > 0xFFFFFFFFull) throw InputError("film neighbourhood: more than 2^32 pairs");
         Neighborhood& nb = *query.out;
-        nb.indices = core::Buffer<uint32_t>(dev, static_cast<int64_t>(totals[q]));
-        fillNeighbors(dev, query.sourceGrid->view(), modes[q], query.targets.data(), query.targets.size(),
-                      query.radius, nb.offsets.data(), nb.indices.data());
+        nb.largestList = largest;
+        nb.indices = core::Buffer<uint32_t>(dev, static_cast<int64_t>(total));
+        const int64_t n = query.targets.size();
+        if (capacity[q] > 0 && largest <= capacity[q])
+            packPadded(dev, n, capacity[q], nb.offsets.data(), padded[q].data(), nb.indices.data());
+        else
+            fillNeighbors(dev, query.sourceGrid->view(), modes[q], query.targets.data(), n, query.radius,
+                          nb.offsets.data(), nb.indices.data());
     }
 }
 

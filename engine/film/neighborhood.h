@@ -32,6 +32,7 @@ struct Neighborhood {
     core::Buffer<uint64_t> offsets;
     core::Buffer<uint32_t> indices;
     float radius = 0.0f;
+    uint64_t largestList = 0;  // the longest row (sizes the next build's single search pass)
     NeighborView view() const {
         return {offsets.data(), indices.data(), offsets.size() > 0 ? offsets.size() - 1 : 0};
     }
@@ -43,6 +44,14 @@ struct Neighborhood {
 // table's passes): a thread walking its ~50 neighbours alone, at 1 200 targets, left the H100
 // latency-bound (ncu, session 9); above it a thread per target fills the GPU.
 inline constexpr int64_t kWarpPerTargetMax = 32768;
+
+// Lanes a row on CUDA for L's sums over its ~30-50 E neighbours (core::GroupRows: the transfer
+// weights and the APIC gather). Measured on the H100 (session 10, the 20k bench, frame ms):
+// 1 lane 7.07, 2 lanes 7.04, 4 lanes 7.01-7.04, 8 lanes 7.22; the phases: the gather 0.069 ->
+// 0.063 ms and the splat (with the weights) 0.108 -> 0.099 ms a substep, while L's projection
+// (a 6 x 6 fit after its sums, repeated by every lane) was slower with 4 lanes (0.072 -> 0.087
+// ms) and keeps a thread per point.
+inline constexpr int kLRowLanes = 4;
 
 // Neighbours within `radius` among the points of `sourceGrid` (built over the
 // source positions with cell size >= radius/2, usually = radius) of every

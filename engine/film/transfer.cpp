@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/warp.h"
 #include "film/kernel.h"
 #include "film/small_linalg.h"
 
@@ -20,11 +21,12 @@ void transferWeightSums(core::Device d, core::Span<const Vec3f> lPositions,
     const Vec3f* xl = lPositions.data();
     const Vec3f* xe = ePositions.data();
     float* s = sums.data();
-    core::ParallelFor(d, lPositions.size(), RIME_XPU_LAMBDA(int64_t p) {
+    core::GroupRows(d, lPositions.size(), kLRowLanes, RIME_XPU_LAMBDA(int64_t p, int lane, int lanes) {
         float sum = 0.0f;
-        for (uint64_t k = nb.begin(p); k < nb.end(p); ++k)
+        for (uint64_t k = nb.begin(p) + static_cast<uint64_t>(lane); k < nb.end(p); k += static_cast<uint64_t>(lanes))
             sum += QuinticKernel::w3(length(xl[p] - xe[nb.indices[k]]), h);
-        s[p] = sum;
+        sum = core::WarpSum(sum, lanes);
+        if (lane == 0) s[p] = sum;
     });
 }
 
@@ -144,6 +146,29 @@ void interpolateShepard(core::Device d, core::Span<const Vec3f> ePositions, core
     interpolateShepard(d, ePositions, lPositions, eToL, &field, 1);
 }
 
+namespace {
+
+// gatherApic's weighted moments of one L point (summed over a row's lanes by core::WarpSum).
+struct GatherMoments {
+    double sw = 0.0, su = 0.0, ss = 0.0, suu = 0.0, sus = 0.0, sss = 0.0;
+    Vec3d sv{}, svu{}, svs{};
+    RIME_XPU_INLINE GatherMoments operator+(const GatherMoments& o) const {
+        GatherMoments r;
+        r.sw = sw + o.sw;
+        r.su = su + o.su;
+        r.ss = ss + o.ss;
+        r.suu = suu + o.suu;
+        r.sus = sus + o.sus;
+        r.sss = sss + o.sss;
+        r.sv = sv + o.sv;
+        r.svu = svu + o.svu;
+        r.svs = svs + o.svs;
+        return r;
+    }
+};
+
+}  // namespace
+
 void gatherApic(core::Device d, const ParticleSet& e, ParticleSet& l, const Neighborhood& lToE) {
     if (lToE.targetCount() != l.size()) throw Error("gatherApic: neighbourhood is not L's");
     const NeighborView nb = lToE.view();
@@ -156,30 +181,34 @@ void gatherApic(core::Device d, const ParticleSet& e, ParticleSet& l, const Neig
     Vec3f* cx = l.data<Attr::AffineX>();
     Vec3f* cy = l.data<Attr::AffineY>();
     Vec3f* cz = l.data<Attr::AffineZ>();
-    core::ParallelFor(d, l.size(), RIME_XPU_LAMBDA(int64_t p) {
+    core::GroupRows(d, l.size(), kLRowLanes, RIME_XPU_LAMBDA(int64_t p, int lane, int lanes) {
         Vec3f t1, t2;
         orthonormalBasis(nl[p], &t1, &t2);
-        // Weighted moments in p's tangent frame (u, s in units of h).
-        double sw = 0.0, su = 0.0, ss = 0.0, suu = 0.0, sus = 0.0, sss = 0.0;
-        Vec3d sv{}, svu{}, svs{};
+        // Weighted moments in p's tangent frame (u, s in units of h); lane `lane` of `lanes` takes
+        // every lanes-th neighbour (core::GroupRows), core::WarpSum adds the lanes.
+        GatherMoments m;
         const double ih = 1.0 / h;
-        for (uint64_t k = nb.begin(p); k < nb.end(p); ++k) {
+        for (uint64_t k = nb.begin(p) + static_cast<uint64_t>(lane); k < nb.end(p); k += static_cast<uint64_t>(lanes)) {
             const uint32_t j = nb.indices[k];
             const Vec3f dx = xe[j] - xl[p];
             const double w = QuinticKernel::w3(length(dx), h);
             if (w <= 0.0) continue;
             const double u = dot(dx, t1) * ih, s = dot(dx, t2) * ih;
             const Vec3d vj{ve[j].x, ve[j].y, ve[j].z};
-            sw += w;
-            su += w * u;
-            ss += w * s;
-            suu += w * u * u;
-            sus += w * u * s;
-            sss += w * s * s;
-            sv += vj * w;
-            svu += vj * (w * u);
-            svs += vj * (w * s);
+            m.sw += w;
+            m.su += w * u;
+            m.ss += w * s;
+            m.suu += w * u * u;
+            m.sus += w * u * s;
+            m.sss += w * s * s;
+            m.sv += vj * w;
+            m.svu += vj * (w * u);
+            m.svs += vj * (w * s);
         }
+        m = core::WarpSum(m, lanes);
+        if (lane != 0) return;
+        const double sw = m.sw, su = m.su, ss = m.ss, suu = m.suu, sus = m.sus, sss = m.sss;
+        const Vec3d sv = m.sv, svu = m.svu, svs = m.svs;
         if (!(sw > 0.0)) {
             vl[p] = cx[p] = cy[p] = cz[p] = Vec3f{};
             return;

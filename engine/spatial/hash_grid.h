@@ -130,6 +130,72 @@ RIME_XPU_INLINE uint32_t forEachNeighborInWarp(const HashGridView& g, const Vec3
 #endif
 }
 
+// forEachNeighborInWarp with the cells' slots laid end to end: the lanes first read the 27 cells'
+// bucket ranges at once, a warp scan places them one after another (forEachNeighbor's cell
+// order, each bucket in slot order), then the warp takes 32 consecutive slots of that sequence
+// at a time, whichever cells they fall in. f(j, rank) as there, and the same ranks. Why: a
+// dense search (an E point among L, ~20 points a cell) walked its cells one after another,
+// each a dependent bucket read and then a position read; here it is one round of bucket reads
+// and one position read per 32 slots. More than 32 cells (a radius above the cell size): the
+// cell-by-cell walk.
+template <typename F>
+RIME_XPU_INLINE uint32_t forEachNeighborFlatInWarp(const HashGridView& g, const Vec3f& p, float radius, int lane,
+                                                   F&& f) {
+#if !defined(__CUDA_ARCH__)
+    (void)g, (void)p, (void)radius, (void)lane, (void)f;
+    return 0;
+#else
+    const int reach = static_cast<int>(ceilf(radius * g.invCellSize));
+    const int side = 2 * reach + 1, cells = side * side * side;
+    if (cells > 32) return forEachNeighborInWarp(g, p, radius, lane, f);
+    const float r2 = radius * radius;
+    const Vec3i c = g.cellOf(p);
+    auto cellAt = [&](int k) {  // dx fastest, then dy, then dz
+        return Vec3i{c.x + k % side - reach, c.y + (k / side) % side - reach, c.z + k / (side * side) - reach};
+    };
+    uint32_t begin = 0, count = 0;
+    if (lane < cells) {
+        const uint32_t b = g.bucketOf(cellAt(lane));
+        begin = g.bucketStart[b];
+        count = g.bucketEnd[b] - begin;
+    }
+    uint32_t inclusive = count;
+    for (int offset = 1; offset < 32; offset *= 2) {
+        const uint32_t other = __shfl_up_sync(0xFFFFFFFFu, inclusive, offset);
+        if (lane >= offset) inclusive += other;
+    }
+    const uint32_t slots = __shfl_sync(0xFFFFFFFFu, inclusive, 31);
+    const uint32_t start = inclusive - count;  // this lane's cell's first place in the sequence (lanes >= cells: slots)
+    const unsigned below = (1u << lane) - 1u;
+    uint32_t hits = 0;
+    for (uint32_t base = 0; base < slots; base += 32) {
+        const uint32_t at = base + static_cast<uint32_t>(lane);
+        // The cell holding place `at`: the last lane whose start is <= at (empty cells share
+        // the next one's start, so the last such lane is the non-empty one).
+        int k = 0;
+        for (int step = 16; step > 0; step /= 2) {
+            const int next = k + step;
+            const uint32_t s = __shfl_sync(0xFFFFFFFFu, start, next & 31);
+            if (next < 32 && s <= at) k = next;
+        }
+        const uint32_t cellBegin = __shfl_sync(0xFFFFFFFFu, begin, k);
+        const uint32_t cellStart = __shfl_sync(0xFFFFFFFFu, start, k);
+        const uint32_t slot = cellBegin + (at - cellStart);
+        bool hit = false;
+        if (at < slots) {
+            const Vec3f q = g.sortedPositions[slot];
+            const Vec3f d = q - p;
+            const float d2 = d.x * d.x + d.y * d.y + d.z * d.z;
+            hit = d2 <= r2 && g.cellOf(q) == cellAt(k);
+        }
+        const unsigned mask = __ballot_sync(0xFFFFFFFFu, hit);
+        if (hit) f(g.sortedIndex[slot], hits + static_cast<uint32_t>(__popc(mask & below)));
+        hits += static_cast<uint32_t>(__popc(mask));
+    }
+    return hits;
+#endif
+}
+
 // forEachNeighborInWarp for sparse points (a few per cell): the lanes take the cells, 32 at a
 // time in forEachNeighbor's order, each walking its own cell; a warp scan of the lanes' counts
 // places each hit. f(j, rank) as there, and the same ranks. Why: with the 27 cells of a search
