@@ -540,6 +540,25 @@ TEST_P(ParallelTest, ExclusiveScanUint64) {
     checkIntegerScan<uint64_t>(GetParam());
 }
 
+// The scan that leaves its total on the device: ExclusiveScan's values, and with a trailing
+// zero the total in the last slot.
+TEST_P(ParallelTest, ExclusiveScanOnDeviceMatchesExclusiveScan) {
+    const Device d = GetParam();
+    RIME_REQUIRE_DEVICE(d);
+    for (const int64_t n : sizesFor(d)) {
+        SCOPED_TRACE("n=" + std::to_string(n));
+        std::vector<uint64_t> in = scanInput<uint64_t>(n, 11);
+        in.push_back(0);
+        std::vector<uint64_t> want;
+        const uint64_t total = serialExclusiveScan(in, want);
+        Buffer<uint64_t> b = Buffer<uint64_t>::fromHost(d, in);
+        rime::core::ExclusiveScanOnDevice(d, b.data(), b.data(), n + 1);
+        const std::vector<uint64_t> out = b.toHost();
+        expectSameValues(out, want, "in place");
+        EXPECT_EQ(out.back(), total);
+    }
+}
+
 template <typename T>
 void checkFloatScan(Device d) {
     for (const int64_t n : sizesFor(d)) {

@@ -5,9 +5,12 @@
 
 #include <cmath>
 #include <cstring>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "core/parallel.h"
+#include "film/neighborhood.h"
 #include "film/operators.h"
 #include "film/transfer.h"
 #include "film_test_util.h"
@@ -136,6 +139,47 @@ TEST_P(FilmDeviceAgreementTest, MatchesCpu) {
     EXPECT_LE(relDiff(dev.div, cpu.div), 1e-4);
     EXPECT_LE(relDiff(dev.splat, cpu.splat), 1e-5);
     EXPECT_LE(relDiff(dev.velL, cpu.velL), 1e-5);
+}
+
+// The batched search (one wait for every list's size) gives findNeighbors' lists on every path:
+// the first build (count, then fill), a rebuild sized by the first (one search into padded
+// rows, then packed), and a rebuild whose rows outgrew that room (the fill searched again).
+TEST_P(FilmDeviceAgreementTest, BatchedListsMatchSingleLists) {
+    const Device d = GetParam();
+    RIME_REQUIRE_DEVICE(d);
+    const Vec3f semi{0.07f, 0.05f, 0.04f};
+    SurfaceFixture l(SetKind::L, d), e(SetKind::E, d), sparse(SetKind::L, d);
+    sampleFibonacciEllipsoid(l.set, 20000, semi);
+    l.finish(4.0f * sphereSpacing(20000, 0.053f));
+    sampleFibonacciEllipsoid(e.set, 1250, semi);
+    e.finish(4.0f * sphereSpacing(1250, 0.053f));
+    sampleFibonacciEllipsoid(sparse.set, 5000, semi);  // a quarter of L's density
+    sparse.grid.build(sparse.set.span<Attr::Position>(), e.h);
+    auto host = [](const Neighborhood& nb) { return std::make_pair(nb.offsets.toHost(), nb.indices.toHost()); };
+    const auto eSelf = host(findNeighbors(e.grid, e.set.span<Attr::Position>(), e.h));
+    const auto lToE = host(findNeighbors(e.grid, l.set.span<Attr::Position>(), e.h));
+    const auto eToL = host(findNeighbors(l.grid, e.set.span<Attr::Position>(), e.h));
+    const auto eToSparse = host(findNeighbors(sparse.grid, e.set.span<Attr::Position>(), e.h));
+    ASSERT_GT(eToL.second.size(), 3 * eToSparse.second.size());  // the overflow below is real
+    Neighborhood a, b, c;
+    auto batch = [&](const rime::spatial::HashGrid& eAmong) {
+        const NeighborQuery lists[] = {{&e.grid, e.set.span<Attr::Position>(), e.h, &a},
+                                       {&e.grid, l.set.span<Attr::Position>(), e.h, &b},
+                                       {&eAmong, e.set.span<Attr::Position>(), e.h, &c}};
+        findNeighbors(lists);
+    };
+    for (int build = 0; build < 2; ++build) {  // two passes, then one into padded rows
+        SCOPED_TRACE("build " + std::to_string(build));
+        batch(l.grid);
+        EXPECT_EQ(host(a), eSelf);
+        EXPECT_EQ(host(b), lToE);
+        EXPECT_EQ(host(c), eToL);
+    }
+    batch(sparse.grid);  // rows shorter: the room suffices
+    EXPECT_EQ(host(c), eToSparse);
+    batch(l.grid);       // sized by the sparse lists: rows outgrow the room, the fill searches again
+    EXPECT_EQ(host(c), eToL);
+    EXPECT_EQ(host(a), eSelf);
 }
 
 RIME_INSTANTIATE_DEVICES(FilmDeviceAgreementTest);
