@@ -47,7 +47,8 @@ private:
 KrylovResult implicitCapillary(core::Device d, const NormalFields& f, const Neighborhood& self,
                                core::Span<const float> jacobian, core::Span<const float> invMass,
                                core::Span<const uint8_t> pinned, const FilmParams& p, double dt,
-                               core::Span<const float> vStart, core::Span<float> vn, int expectedIterations) {
+                               core::Span<const float> vStart, core::Span<float> vn, int expectedIterations,
+                               KrylovOutcome* outcome) {
     const int64_t n = vn.size();
     if (self.targetCount() != n || jacobian.size() != self.pairCount() || invMass.size() != n ||
         vStart.size() != n || f.temperature.size() != n || f.concentration.size() != n)
@@ -105,6 +106,7 @@ KrylovResult implicitCapillary(core::Device d, const NormalFields& f, const Neig
     options.maxIterations = p.solverMaxIterations;
     options.expectedIterations = expectedIterations;
     options.persistentKernel = p.persistentSolves;
+    options.outcomeOnDevice = outcome;
     KrylovResult result;
     if (assembled) {
         result = bicgstab(d, SparseMatrixView{n, nb.offsets, nb.indices, val, diag}, rhs, x, options);

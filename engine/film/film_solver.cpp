@@ -741,7 +741,8 @@ void FilmSolver::runSubstep(double dt) {
         mPhases.mark("capillary Jacobian");
         mLastCapillarySolve = implicitCapillary(d, nf, mESelf, mCapillaryJacobian.span(), mInvMass.span(),
                                                 pins ? mEPinned.span() : core::Span<const uint8_t>{}, mP, dt,
-                                                mVnStart.span(), mVn.span(), mLastCapillarySolve.iterations);
+                                                mVnStart.span(), mVn.span(), std::max(0, mLastCapillarySolve.iterations),
+                                                &back->capillarySolve);
         mPhases.mark("capillary solve");
     } else {
         mLastCapillarySolve = KrylovResult{0, 0.0, true};
@@ -768,7 +769,7 @@ void FilmSolver::runSubstep(double dt) {
     const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
                               mE.span<Attr::Velocity>()};
     mLastSolve = tangentialStep(d, selfContext(mE, mESelf), tf, mP, dt, mGammaSolved, mUt.span(),
-                                mLastSolve.iterations);
+                                std::max(0, mLastSolve.iterations), &back->surfactantSolve);
     if (mP.tangentialSmoothing > 0) {
         // mScratch is free until the redistribution below overwrites it.
         smoothTangentialVelocity(d, nf, mESelf, static_cast<float>(mP.tangentialSmoothing), mUt.span(),
@@ -861,6 +862,8 @@ FilmSolver::Readback FilmSolver::readBack(double dt, bool guardScans) {
     core::deviceCopy(&host, core::Device::Cpu, r, mDevice, sizeof(host));  // the substep's one wait
     mMaxDilation = host.maxDilation;
     if (mSetup.closed) mGasVolume += dt * host.volumeFlux;
+    if (mLastSolve.pending()) mLastSolve = host.surfactantSolve.result();
+    if (mLastCapillarySolve.pending()) mLastCapillarySolve = host.capillarySolve.result();
     return host;
 }
 

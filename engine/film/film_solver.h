@@ -159,10 +159,12 @@ private:
         double speedE = 0, speedL = 0, capillarySpeed = 0, definitenessRate = 0;  // first: limits() reads these
         double maxDilation = 0, volumeFlux = 0;
         int64_t lFault = -1, eFault = -1, tension = -1;
+        KrylovOutcome surfactantSolve, capillarySolve;  // eq. (9)'s and the implicit capillary step's
         core::Vec3f drift{};  // E's mean velocity (advectE reads it on the device)
     };
     void runSubstep(double dt);  // queues the substep; reads nothing back
-    // The one wait of a substep: settles mMaxDilation and mGasVolume (dt: the substep's).
+    // The one wait of a substep: settles mMaxDilation, mGasVolume and the solves' results (dt:
+    // the substep's).
     Readback readBack(double dt, bool guardScans);
     void queueLimitInputs(Readback* r) const;
     StepLimits limitsFrom(const Readback& r) const;

@@ -98,6 +98,23 @@ RIME_XPU_INLINE void finishIteration(BiCgStabScalars* sc, DotPair rrr0) {
 // Reads the scalars (one wait) into the result; b = 0 leaves x = 0.
 KrylovResult finishSolve(core::Device d, const core::Buffer<BiCgStabScalars>& scalars, core::Buffer<double>& x,
                          const KrylovOptions& opt) {
+    if (KrylovOutcome* out = opt.outcomeOnDevice) {
+        // The same outcome, left on the device: nothing waits.
+        const BiCgStabScalars* sc = scalars.data();
+        double* xd = x.data();
+        const int64_t n = x.size();
+        const double tolerance = opt.tolerance;
+        core::ParallelFor(d, n > 0 ? n : 1, RIME_XPU_LAMBDA(int64_t i) {
+            if (sc->stop == 3 && i < n) xd[i] = 0.0;
+            if (i == 0) {
+                const double residual = sc->stop == 4 ? sc->initialResidual : sc->trueResidual;
+                out->iterations = sc->iterations;
+                out->residual = residual;
+                out->converged = residual <= tolerance ? 1 : 0;
+            }
+        });
+        return KrylovResult{-1, 0.0, false};
+    }
     BiCgStabScalars last;
     core::deviceCopy(&last, core::Device::Cpu, scalars.data(), d, sizeof(last));
     if (last.stop == 3) x.zero();

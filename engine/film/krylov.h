@@ -16,9 +16,18 @@
 namespace rime::film {
 
 struct KrylovResult {
-    int iterations = 0;
+    int iterations = 0;     // -1: pending, the outcome left on the device (KrylovOptions::outcomeOnDevice)
     double residual = 0.0;  // final ||b - A x|| / ||b|| (recomputed, not the recurrence's)
     bool converged = false;
+    bool pending() const { return iterations < 0; }
+};
+
+// A BiCGSTAB solve's outcome where it stays on the device (KrylovOptions::outcomeOnDevice).
+struct KrylovOutcome {
+    int32_t iterations = 0;
+    int32_t converged = 0;
+    double residual = 0.0;
+    KrylovResult result() const { return {iterations, residual, converged != 0}; }
 };
 
 enum class KrylovMethod { BiCgStab, Gmres };
@@ -46,6 +55,10 @@ struct KrylovOptions {
     // whole solve in one kernel on one thread-block cluster (krylov_cluster.cuh) where the device
     // allows it; false: three launches an iteration. The CPU ignores it.
     bool persistentKernel = true;
+    // BiCGSTAB: the outcome is written here (resident on the solver's device) instead of read
+    // back, so the host does not wait for the solve; the returned result is then pending until
+    // the caller reads this (with whatever else it reads). Null: read it (one wait).
+    KrylovOutcome* outcomeOnDevice = nullptr;
 };
 
 // Solves A x = b; x holds the initial guess on entry. Stops when the

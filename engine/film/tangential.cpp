@@ -77,7 +77,7 @@ void invert(core::Device d, int64_t n, const float* in, double* out) {
 
 KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const TangentialFields& f,
                             const FilmParams& p, double dt, core::Buffer<double>& gamma,
-                            core::Span<Vec3f> uOut, int expectedIterations) {
+                            core::Span<Vec3f> uOut, int expectedIterations, KrylovOutcome* outcome) {
     const int64_t n = c.targetCount;
     if (f.gammaStar.size() != n || f.thickness.size() != n || f.temperature.size() != n ||
         f.velocity.size() != n || uOut.size() != n)
@@ -100,6 +100,7 @@ KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const Tang
     opt.maxIterations = p.solverMaxIterations;
     opt.expectedIterations = expectedIterations;
     opt.persistentKernel = p.persistentSolves;
+    opt.outcomeOnDevice = outcome;
     KrylovResult r;
     const bool pair = p.surfactantLaplacian == SurfactantLaplacian::Pair;
     const bool fused = pair && p.assembledSolves;

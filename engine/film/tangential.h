@@ -36,9 +36,12 @@ struct TangentialFields {
 // and Gamma to `gamma` (initial guess: Gamma*). Throws nothing on a stalled solve: the result
 // says whether it met the tolerance (the caller's guard decides).
 // expectedIterations: the last solve's count (KrylovOptions::expectedIterations), or 0.
+// outcome: where to leave the solve's outcome on the device (KrylovOptions::outcomeOnDevice;
+// the result returned is then pending), or null.
 KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const TangentialFields& f,
                             const FilmParams& p, double dt, core::Buffer<double>& gamma,
-                            core::Span<core::Vec3f> uOut, int expectedIterations = 0);
+                            core::Span<core::Vec3f> uOut, int expectedIterations = 0,
+                            KrylovOutcome* outcome = nullptr);
 
 // max_i k1 Gamma*_i X_i with X = grad_s(1/eta) . grad_s T + lap_s T / eta, k1 = 2 Rbar s / rho:
 // eq. (9)'s c0 = dt^2 (that) / Gamma* - 1/(dt Gamma*) stays negative (the system definite, see
