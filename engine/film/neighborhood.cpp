@@ -25,35 +25,13 @@ SearchMode modeFor(core::Device dev, const spatial::HashGridView& grid, int64_t 
     return m;
 }
 
-// offsets[i] = target i's neighbour count, offsets[n] = 0 (so the scan leaves the total there).
-void countNeighbors(core::Device dev, const spatial::HashGridView grid, SearchMode mode, const Vec3f* x, int64_t n,
-                    float radius, uint64_t* offsets) {
-    if (mode.warpPerTarget) {
-        // (Only CUDA runs these kernels: forEachNeighborInWarp is a warp-wide call.)
-        const bool dense = mode.denseSources;
-        core::ParallelFor(dev, (n + 1) * core::kWarpLanes, RIME_XPU_LAMBDA(int64_t t) {
-            const int64_t i = t / core::kWarpLanes;
-            const int lane = static_cast<int>(t % core::kWarpLanes);
-            uint32_t c = 0;
-            if (i < n)
-                c = dense ? spatial::forEachNeighborFlatInWarp(grid, x[i], radius, lane, [](uint32_t, uint32_t) {})
-                          : spatial::forEachNeighborCellsInWarp(grid, x[i], radius, lane, [](uint32_t, uint32_t) {});
-            if (lane == 0) offsets[i] = c;
-        });
-        return;
-    }
-    core::ParallelFor(dev, n + 1, RIME_XPU_LAMBDA(int64_t i) {
-        uint64_t c = 0;
-        if (i < n) grid.forEachNeighbor(x[i], radius, [&](uint32_t, const Vec3f&, float) { ++c; });
-        offsets[i] = c;
-    });
-}
-
-// countNeighbors that also stores each target's first `capacity` neighbours (in order) at
-// padded[i capacity + rank]: the count and the list in one search.
-void searchPadded(core::Device dev, const spatial::HashGridView grid, SearchMode mode, const Vec3f* x, int64_t n,
+// offsets[i] = target i's neighbour count, offsets[n] = 0 (so the scan leaves the total there),
+// and each target's first `capacity` neighbours (in order) at padded[i capacity + rank]: the
+// count and the list in one search (capacity 0: the count alone).
+void searchNeighbors(core::Device dev, const spatial::HashGridView grid, SearchMode mode, const Vec3f* x, int64_t n,
                   float radius, uint32_t capacity, uint64_t* offsets, uint32_t* padded) {
     if (mode.warpPerTarget) {
+        // (Only CUDA runs these kernels: the warp searches are warp-wide calls.)
         const bool dense = mode.denseSources;
         core::ParallelFor(dev, (n + 1) * core::kWarpLanes, RIME_XPU_LAMBDA(int64_t t) {
             const int64_t i = t / core::kWarpLanes;
@@ -174,10 +152,10 @@ void findNeighbors(std::span<const NeighborQuery> queries) {
         modes[q] = modeFor(dev, grid, n);
         if (capacity[q] > 0) {
             padded[q] = core::Buffer<uint32_t>(dev, n * capacity[q]);
-            searchPadded(dev, grid, modes[q], query.targets.data(), n, query.radius, capacity[q], nb.offsets.data(),
+            searchNeighbors(dev, grid, modes[q], query.targets.data(), n, query.radius, capacity[q], nb.offsets.data(),
                          padded[q].data());
         } else {
-            countNeighbors(dev, grid, modes[q], query.targets.data(), n, query.radius, nb.offsets.data());
+            searchNeighbors(dev, grid, modes[q], query.targets.data(), n, query.radius, 0, nb.offsets.data(), nullptr);
         }
         largestCount(dev, nb.offsets.data(), n, sizes.data() + kMaxNeighborQueries + q);
         core::ExclusiveScanOnDevice(dev, nb.offsets.data(), nb.offsets.data(), n + 1);
