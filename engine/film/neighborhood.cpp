@@ -136,7 +136,6 @@ void findNeighbors(std::span<const NeighborQuery> queries) {
     // room, the count and the fill are two searches. The lists are the same either way.
     SearchMode modes[kMaxNeighborQueries];
     uint32_t capacity[kMaxNeighborQueries] = {};
-    core::Buffer<uint32_t> padded[kMaxNeighborQueries];
     core::Buffer<uint64_t> sizes(dev, 2 * kMaxNeighborQueries);  // totals, then largest counts
     ListEnds ends;
     for (int64_t q = 0; q < count; ++q) {
@@ -151,9 +150,10 @@ void findNeighbors(std::span<const NeighborQuery> queries) {
         nb.offsets = core::Buffer<uint64_t>(dev, n + 1);
         modes[q] = modeFor(dev, grid, n);
         if (capacity[q] > 0) {
-            padded[q] = core::Buffer<uint32_t>(dev, n * capacity[q]);
+            if (nb.padded.device() != dev || nb.padded.size() < n * capacity[q])
+                nb.padded = core::Buffer<uint32_t>(dev, n * capacity[q] + n * capacity[q] / 4);
             searchNeighbors(dev, grid, modes[q], query.targets.data(), n, query.radius, capacity[q], nb.offsets.data(),
-                         padded[q].data());
+                            nb.padded.data());
         } else {
             searchNeighbors(dev, grid, modes[q], query.targets.data(), n, query.radius, 0, nb.offsets.data(), nullptr);
         }
@@ -174,7 +174,7 @@ void findNeighbors(std::span<const NeighborQuery> queries) {
         nb.indices = core::Buffer<uint32_t>(dev, static_cast<int64_t>(total));
         const int64_t n = query.targets.size();
         if (capacity[q] > 0 && largest <= capacity[q])
-            packPadded(dev, n, capacity[q], nb.offsets.data(), padded[q].data(), nb.indices.data());
+            packPadded(dev, n, capacity[q], nb.offsets.data(), nb.padded.data(), nb.indices.data());
         else
             fillNeighbors(dev, query.sourceGrid->view(), modes[q], query.targets.data(), n, query.radius,
                           nb.offsets.data(), nb.indices.data());

@@ -33,6 +33,8 @@ struct Neighborhood {
     core::Buffer<uint32_t> indices;
     float radius = 0.0f;
     uint64_t largestList = 0;  // the longest row (sizes the next build's single search pass)
+    core::Buffer<uint32_t> padded;  // that pass's rows, kept for the next build (no allocation,
+                                    // and on the CPU no page faults, per build)
     NeighborView view() const {
         return {offsets.data(), indices.data(), offsets.size() > 0 ? offsets.size() - 1 : 0};
     }
