@@ -20,7 +20,7 @@ using namespace rime::film;
 //   1 = unpreconditioned, assembled matrices and the fused BiCGSTAB;
 //   2 = 1 with eq. (9) preconditioned by the multigrid at every size (the default uses it from
 //       FilmParams::multigridMinRows E points up);
-//   3 = 1 without the persistent kernel on CUDA (three launches an iteration).
+//   3 = 1 without the one-cluster kernel on CUDA (three launches an iteration).
 FilmSetup bubble(int64_t lCount, int64_t solver) {
     FilmSetup s;
     s.lCount = lCount;

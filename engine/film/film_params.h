@@ -139,8 +139,9 @@ struct FilmParams {
     // launches an iteration instead of 7, and eq. (9)'s product reads 12 bytes a pair instead
     // of 24. false: the matrix-free products (docs/film-dynamics.md, "Fused BiCGSTAB").
     bool assembledSolves = true;
-    // With assembledSolves, on CUDA: the unpreconditioned solves' iterations in one persistent
-    // kernel (KrylovOptions::persistentKernel; docs/film-dynamics.md, "Fused BiCGSTAB").
+    // With assembledSolves, on CUDA: the unpreconditioned solves' iterations in one kernel on
+    // one thread-block cluster, up to 4 096 rows (KrylovOptions::persistentKernel;
+    // docs/film-dynamics.md, "Fused BiCGSTAB").
     bool persistentSolves = true;
 
     // --- stability guard ---

@@ -351,7 +351,7 @@ TEST_P(FilmSurfactantTest, FusedBiCgStabIsTheOperatorForm) {
                 if (pre || setup == &kPhysical) {
                     EXPECT_NEAR(rf.iterations, ro.iterations, 2);
                 }
-                if (!pre) {  // the persistent kernel (the default) against the launched passes
+                if (!pre) {  // the one-cluster kernel (the default) against the launched passes
                     KrylovOptions launched = opt;
                     launched.persistentKernel = false;
                     Buffer<double> xl = Buffer<double>::fromHost(d, guess);
