@@ -76,6 +76,19 @@ struct BiCgStabScalars {
 // every check is free.
 constexpr int kStopCheckInterval = 4;
 
+// alpha = rho / (r0 . v), with breakdown (or non-finite) checks.
+RIME_XPU_INLINE void setAlpha(BiCgStabScalars* sc, double r0v) {
+    if (sc->stop) return;
+    if (r0v == 0.0 || !(fabs(r0v) <= DBL_MAX)) sc->stop = 2;
+    else sc->alpha = sc->rho / r0v;
+}
+
+// omega = (t . s) / (t . t).
+RIME_XPU_INLINE void setOmega(BiCgStabScalars* sc, DotPair tts) {
+    if (sc->stop) return;
+    sc->omega = tts.first > 0.0 ? tts.second / tts.first : 0.0;
+}
+
 // The iteration's end, from r . r and r . r0 of the updated residual: the stop test, beta and
 // the new rho.
 RIME_XPU_INLINE void finishIteration(BiCgStabScalars* sc, DotPair rrr0) {
@@ -190,7 +203,7 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
     });
     core::ReduceThen(
         d, n, 0.0, RIME_XPU_LAMBDA(int64_t i) { return b[i] * b[i]; },
-        RIME_XPU_LAMBDA(double u, double w) { return u + w; },
+        SumD{},
         RIME_XPU_LAMBDA(double bb) {
             sc->bnorm = sqrt(bb);
             if (sc->bnorm == 0.0) sc->stop = 3;  // x = 0 solves it
@@ -207,7 +220,7 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
             p[i] = r[i];
             return r[i] * r[i];
         },
-        RIME_XPU_LAMBDA(double u, double w) { return u + w; },
+        SumD{},
         RIME_XPU_LAMBDA(double rr) {
             if (sc->stop) return;
             sc->residual = sqrt(rr) / sc->bnorm;
@@ -221,12 +234,8 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
         A.apply(pDir, vBuf);
         core::ReduceThen(
             d, n, 0.0, RIME_XPU_LAMBDA(int64_t i) { return r0[i] * v[i]; },
-            RIME_XPU_LAMBDA(double a, double b) { return a + b; },
-            RIME_XPU_LAMBDA(double r0v) {
-                if (sc->stop) return;
-                if (r0v == 0.0 || !(fabs(r0v) <= DBL_MAX)) sc->stop = 2;  // breakdown (or not finite)
-                else sc->alpha = sc->rho / r0v;
-            });
+            SumD{},
+            RIME_XPU_LAMBDA(double r0v) { setAlpha(sc, r0v); });
         core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
             if (!sc->stop) s[i] = r[i] - sc->alpha * v[i];
         });
@@ -234,11 +243,7 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
         A.apply(sDir, tBuf);
         core::ReduceThen(
             d, n, DotPair{}, RIME_XPU_LAMBDA(int64_t i) { return DotPair{t[i] * t[i], t[i] * s[i]}; },
-            SumPair{},
-            RIME_XPU_LAMBDA(DotPair tts) {
-                if (sc->stop) return;
-                sc->omega = tts.first > 0.0 ? tts.second / tts.first : 0.0;
-            });
+            SumPair{}, RIME_XPU_LAMBDA(DotPair tts) { setOmega(sc, tts); });
         updateIterate(d, n, x, r, pHat, sHat, s, t, r0, sc);
         core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
             if (!sc->stop) p[i] = r[i] + sc->beta * (p[i] - sc->omega * v[i]);
@@ -254,7 +259,7 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
             const double ri = b[i] - t[i];
             return ri * ri;
         },
-        RIME_XPU_LAMBDA(double u, double w) { return u + w; },
+        SumD{},
         RIME_XPU_LAMBDA(double rr) { sc->trueResidual = sc->bnorm > 0.0 ? sqrt(rr) / sc->bnorm : 0.0; });
     return finishSolve(d, scalars, xBuf, opt);
 }
@@ -297,12 +302,6 @@ void fusedSetUp(core::Device d, int64_t n, SparseMatrixView A, const double* b, 
         });
 }
 
-// alpha = rho / (r0 . v), with breakdown and non-finite checks.
-RIME_XPU_INLINE void setAlpha(BiCgStabScalars* sc, double r0v) {
-    if (sc->stop) return;
-    if (r0v == 0.0 || !(fabs(r0v) <= DBL_MAX)) sc->stop = 2;
-    else sc->alpha = sc->rho / r0v;
-}
 
 // Unpreconditioned: pNew = r + beta (p - omega v) (the last iteration's direction update, done
 // here on the fly for every column), vNew = A pNew, then alpha.
@@ -337,11 +336,6 @@ void fusedProduct(core::Device d, int64_t n, SparseMatrixView A, const double* r
             return r0[i] * vi;
         },
         0.0, SumD{}, RIME_XPU_LAMBDA(double r0v) { setAlpha(sc, r0v); });
-}
-
-RIME_XPU_INLINE void setOmega(BiCgStabScalars* sc, DotPair tts) {
-    if (sc->stop) return;
-    sc->omega = tts.first > 0.0 ? tts.second / tts.first : 0.0;
 }
 
 // Unpreconditioned: s = r - alpha v (on the fly for every column), t = A s, then omega.

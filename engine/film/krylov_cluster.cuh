@@ -24,6 +24,7 @@
 #include <cuda_runtime.h>
 
 #include "core/cuda/launch.cuh"
+#include "core/warp.h"
 
 namespace rime::film::cluster {
 
@@ -43,21 +44,8 @@ struct Vectors {
     const double* v;
 };
 
-// Sum over the kRowLanes lanes of a row group, in the group's first lane (fixed tree).
-template <int kRowLanes>
-__device__ inline double rowTotal(double v) {
-    for (int offset = kRowLanes / 2; offset > 0; offset /= 2) v += __shfl_down_sync(0xffffffffu, v, offset, kRowLanes);
-    return v;
-}
-
-// Sum over the warp, in lane 0 (fixed tree).
-__device__ inline double warpSum(double v) {
-    for (int offset = 16; offset > 0; offset /= 2) v += __shfl_down_sync(0xffffffffu, v, offset);
-    return v;
-}
-
-// One pass's reduction, called by every thread with its (a, b): the block's sums into `slot`
-// (this block's shared memory), the cluster barrier, then warp 0 folds every block's slot in
+// One pass's reduction, called by every thread with its (a, b): the block's sums (fixed
+// core::WarpSum trees) into `slot` (this block's shared memory), the cluster barrier, then warp 0 folds every block's slot in
 // block order (lane k reads block k's, then a fixed tree: every block gets the same bits), runs
 // step(&scalars, a, b), and every thread reads the scalars back. Why warp 0 alone: with every
 // warp folding and stepping, those repeated instructions outnumbered the product's (ncu,
@@ -66,16 +54,16 @@ template <typename Scalars, typename Step>
 __device__ inline void passReduction(cooperative_groups::cluster_group& cluster, double a, double b, double* warpSums,
                                      double* slot, Scalars* shared, Scalars& sc, Step step) {
     const int lane = static_cast<int>(threadIdx.x) % 32, warp = static_cast<int>(threadIdx.x) / 32;
-    a = warpSum(a);
-    b = warpSum(b);
+    a = core::WarpSum(a, 32);
+    b = core::WarpSum(b, 32);
     if (lane == 0) {
         warpSums[warp] = a;
         warpSums[kWarps + warp] = b;
     }
     __syncthreads();
     if (warp == 0) {
-        a = warpSum(warpSums[lane]);
-        b = warpSum(warpSums[kWarps + lane]);
+        a = core::WarpSum(warpSums[lane], 32);
+        b = core::WarpSum(warpSums[kWarps + lane], 32);
         if (lane == 0) {
             slot[0] = a;
             slot[1] = b;
@@ -89,8 +77,8 @@ __device__ inline void passReduction(cooperative_groups::cluster_group& cluster,
             va = remote[0];
             vb = remote[1];
         }
-        va = warpSum(va);
-        vb = warpSum(vb);
+        va = core::WarpSum(va, 32);
+        vb = core::WarpSum(vb, 32);
         if (lane == 0) {
             step(&sc, va, vb);
             *shared = sc;
@@ -160,7 +148,7 @@ __global__ void __launch_bounds__(kThreads, 1)
             const uint32_t j = __ldg(A.columns + k);
             acc += __ldg(A.values + k) * (*remote(mine.r, j) + beta * (*remote(p, j) - omega * *remote(v, j)));
         }
-        acc = rowTotal<kRowLanes>(acc);
+        acc = core::WarpSum(acc, kRowLanes);
         double dot = 0.0;
         if (leader) {
             const double pi = mine.r[local] + beta * (p[local] - omega * v[local]);
@@ -180,7 +168,7 @@ __global__ void __launch_bounds__(kThreads, 1)
             const uint32_t j = __ldg(A.columns + k);
             acc += __ldg(A.values + k) * (*remote(mine.r, j) - alpha * *remote(vNew, j));
         }
-        acc = rowTotal<kRowLanes>(acc);
+        acc = core::WarpSum(acc, kRowLanes);
         double tt = 0.0, ts = 0.0;
         if (leader) {
             const double si = mine.r[local] - alpha * vNew[local];

@@ -87,6 +87,39 @@ struct HashGridView {
     }
 };
 
+#if defined(__CUDA_ARCH__)
+namespace detail {
+
+// One round of a warp search: each lane's slot s (where `valid`) is a hit when it is within
+// r2 of p and in `cell` (other cells share the bucket); f(j, rank) runs in each hit's lane,
+// rank = *hits + the hits of the lanes below, and *hits grows by the round's hits.
+template <typename F>
+__device__ inline void rankWarpHits(const HashGridView& g, const Vec3f& p, float r2, const Vec3i& cell, uint32_t s,
+                                    bool valid, int lane, uint32_t* hits, F& f) {
+    bool hit = false;
+    if (valid) {
+        const Vec3f q = g.sortedPositions[s];
+        const Vec3f d = q - p;
+        const float d2 = d.x * d.x + d.y * d.y + d.z * d.z;
+        hit = d2 <= r2 && g.cellOf(q) == cell;
+    }
+    const unsigned mask = __ballot_sync(0xFFFFFFFFu, hit);
+    if (hit) f(g.sortedIndex[s], *hits + static_cast<uint32_t>(__popc(mask & ((1u << lane) - 1u))));
+    *hits += static_cast<uint32_t>(__popc(mask));
+}
+
+// The lanes' values summed over this lane and the ones below it (an inclusive warp scan).
+__device__ inline uint32_t warpInclusiveScan(uint32_t v, int lane) {
+    for (int offset = 1; offset < 32; offset *= 2) {
+        const uint32_t other = __shfl_up_sync(0xFFFFFFFFu, v, offset);
+        if (lane >= offset) v += other;
+    }
+    return v;
+}
+
+}  // namespace detail
+#endif
+
 // forEachNeighbor by a whole warp for one point p (CUDA only; all 32 lanes call it with the
 // same p): the lanes test 32 consecutive slots of a bucket at once. f(j, rank) runs in the lane
 // that found j, with rank = j's place among the hits in forEachNeighbor's order; every lane
@@ -104,7 +137,6 @@ RIME_XPU_INLINE uint32_t forEachNeighborInWarp(const HashGridView& g, const Vec3
     const float r2 = radius * radius;
     const int reach = static_cast<int>(ceilf(radius * g.invCellSize));
     const Vec3i c = g.cellOf(p);
-    const unsigned below = (1u << lane) - 1u;
     uint32_t hits = 0;
     for (int dz = -reach; dz <= reach; ++dz)
         for (int dy = -reach; dy <= reach; ++dy)
@@ -114,16 +146,7 @@ RIME_XPU_INLINE uint32_t forEachNeighborInWarp(const HashGridView& g, const Vec3
                 const uint32_t end = g.bucketEnd[b];
                 for (uint32_t base = g.bucketStart[b]; base < end; base += 32) {
                     const uint32_t s = base + static_cast<uint32_t>(lane);
-                    bool hit = false;
-                    if (s < end) {
-                        const Vec3f q = g.sortedPositions[s];
-                        const Vec3f d = q - p;
-                        const float d2 = d.x * d.x + d.y * d.y + d.z * d.z;
-                        hit = d2 <= r2 && g.cellOf(q) == cell;
-                    }
-                    const unsigned mask = __ballot_sync(0xFFFFFFFFu, hit);
-                    if (hit) f(g.sortedIndex[s], hits + static_cast<uint32_t>(__popc(mask & below)));
-                    hits += static_cast<uint32_t>(__popc(mask));
+                    detail::rankWarpHits(g, p, r2, cell, s, s < end, lane, &hits, f);
                 }
             }
     return hits;
@@ -159,14 +182,9 @@ RIME_XPU_INLINE uint32_t forEachNeighborFlatInWarp(const HashGridView& g, const 
         begin = g.bucketStart[b];
         count = g.bucketEnd[b] - begin;
     }
-    uint32_t inclusive = count;
-    for (int offset = 1; offset < 32; offset *= 2) {
-        const uint32_t other = __shfl_up_sync(0xFFFFFFFFu, inclusive, offset);
-        if (lane >= offset) inclusive += other;
-    }
+    const uint32_t inclusive = detail::warpInclusiveScan(count, lane);
     const uint32_t slots = __shfl_sync(0xFFFFFFFFu, inclusive, 31);
     const uint32_t start = inclusive - count;  // this lane's cell's first place in the sequence (lanes >= cells: slots)
-    const unsigned below = (1u << lane) - 1u;
     uint32_t hits = 0;
     for (uint32_t base = 0; base < slots; base += 32) {
         const uint32_t at = base + static_cast<uint32_t>(lane);
@@ -180,17 +198,7 @@ RIME_XPU_INLINE uint32_t forEachNeighborFlatInWarp(const HashGridView& g, const 
         }
         const uint32_t cellBegin = __shfl_sync(0xFFFFFFFFu, begin, k);
         const uint32_t cellStart = __shfl_sync(0xFFFFFFFFu, start, k);
-        const uint32_t slot = cellBegin + (at - cellStart);
-        bool hit = false;
-        if (at < slots) {
-            const Vec3f q = g.sortedPositions[slot];
-            const Vec3f d = q - p;
-            const float d2 = d.x * d.x + d.y * d.y + d.z * d.z;
-            hit = d2 <= r2 && g.cellOf(q) == cellAt(k);
-        }
-        const unsigned mask = __ballot_sync(0xFFFFFFFFu, hit);
-        if (hit) f(g.sortedIndex[slot], hits + static_cast<uint32_t>(__popc(mask & below)));
-        hits += static_cast<uint32_t>(__popc(mask));
+        detail::rankWarpHits(g, p, r2, cellAt(k), cellBegin + (at - cellStart), at < slots, lane, &hits, f);
     }
     return hits;
 #endif
@@ -228,11 +236,7 @@ RIME_XPU_INLINE uint32_t forEachNeighborCellsInWarp(const HashGridView& g, const
                 if (!(d2 > r2) && g.cellOf(q) == cell) ++mine;
             }
         }
-        uint32_t before = mine;  // inclusive scan over the lanes, then exclusive
-        for (int offset = 1; offset < 32; offset *= 2) {
-            const uint32_t other = __shfl_up_sync(0xFFFFFFFFu, before, offset);
-            if (lane >= offset) before += other;
-        }
+        const uint32_t before = detail::warpInclusiveScan(mine, lane);  // inclusive; the rank is exclusive
         const uint32_t total = __shfl_sync(0xFFFFFFFFu, before, 31);
         uint32_t rank = hits + before - mine;
         for (uint32_t s = begin; s < end && mine > 0; ++s) {
