@@ -6,9 +6,16 @@
 // left (the first frame, with the gas settling, runs before timing).
 #include <benchmark/benchmark.h>
 
+#include <vector>
+
 #include "bench_timing.h"
+#include "core/buffer.h"
 #include "core/device.h"
 #include "film/film_solver.h"
+#include "film/neighborhood.h"
+#include "film/operators.h"
+#include "film/surfactant_solve.h"
+#include "spatial/hash_grid.h"
 
 namespace {
 
@@ -86,6 +93,57 @@ void BM_FilmSolverPhases(benchmark::State& state, Device d) {
     state.counters["capillary iterations (last)"] = solver.lastCapillarySolve().iterations;
 }
 
+// Eq. (9)'s solve alone, on the bench bubble's E after its warm-up frame, with the matrix and
+// the BiCGSTAB the default solver uses (assembled; on CUDA the one-cluster kernel): at the
+// film's tolerance (tolerance:1) and for a fixed 50 iterations (tolerance:0, a tolerance of
+// zero), whose time per iteration is the counter "us/iteration". Why: the solve is a third of
+// a 20k substep on the H100 and latency-bound; this times it without the rest of the substep.
+void BM_FilmSurfactantSolve(benchmark::State& state, Device d) {
+    if (rime::bench::skipUnavailable(state, d)) return;
+    constexpr double kFrame = 1.0 / 30.0;
+    FilmSolver solver(d, bubble(state.range(0), 1));
+    solver.advanceTo(kFrame);
+    const ParticleSet& e = solver.eulerian();
+    const FilmParams& fp = solver.setup().params;
+    const float h = static_cast<float>(fp.supportFactor * solver.spacing());
+    rime::spatial::HashGrid grid(d);
+    grid.build(e.span<Attr::Position>(), h);
+    const Neighborhood self = findNeighbors(grid, e.span<Attr::Position>(), h);
+    SurfactantParams sp;
+    sp.dt = solver.lastSubstep();
+    sp.gasConstant = fp.gasConstant;
+    sp.marangoniScale = fp.marangoniScale;
+    sp.density = fp.density;
+    const SurfactantSystem system(d, selfContext(e, self), solver.concentration().span(),
+                                  e.span<Attr::Thickness>(), e.span<Attr::Temperature>(), sp);
+    const int64_t n = e.size();
+    rime::core::Buffer<rime::core::Vec3f> force(d, n);
+    force.zero();
+    const rime::core::Buffer<double> rhs = system.rhs(e.span<Attr::Velocity>(), force.span());
+    rime::core::Buffer<double> values, diagonal;
+    const SparseMatrixView a = system.assemble(values, diagonal);
+    // The initial guess, Gamma*, as tangentialStep sets it.
+    std::vector<float> g32(static_cast<size_t>(n));
+    rime::core::deviceCopy(g32.data(), Device::Cpu, solver.concentration().data(), d, sizeof(float) * g32.size());
+    const std::vector<double> g64(g32.begin(), g32.end());
+    rime::core::Buffer<double> guess(d, n), gamma(d, n);
+    rime::core::deviceCopy(guess.data(), d, g64.data(), Device::Cpu, sizeof(double) * g64.size());
+    KrylovOptions opt;
+    opt.tolerance = state.range(1) ? fp.solverTolerance : 0.0;
+    opt.maxIterations = state.range(1) ? fp.solverMaxIterations : 50;
+    KrylovResult last;
+    rime::bench::timeIterations(state, d, [&] {
+        rime::core::deviceCopy(gamma.data(), d, guess.data(), d, sizeof(double) * g64.size());
+    }, [&] { last = bicgstab(d, a, rhs, gamma, opt); });
+    state.counters["E"] = static_cast<double>(n);
+    state.counters["pairs/row"] = static_cast<double>(self.pairCount()) / static_cast<double>(n);
+    state.counters["iterations"] = last.iterations;
+    state.counters["residual"] = last.residual;
+    state.counters["us/iteration"] = benchmark::Counter(
+        1e-6 * static_cast<double>(last.iterations) * static_cast<double>(state.iterations()),
+        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 // One iteration each on the CPU: 200k L takes about 40 s per frame on 2 cores (6 substeps of
 // ~6.6 s with the implicit capillary step); 2M L, ten times that per substep and more substeps
 // (not measured), is left to the GPU.
@@ -101,5 +159,10 @@ BENCHMARK_CAPTURE(BM_FilmSolverPhases, cpu, Device::Cpu)
 BENCHMARK_CAPTURE(BM_FilmSolverPhases, cuda, Device::Cuda)
     ->ArgNames({"L", "solver"})->ArgsProduct({{20000, 200000, 2000000}, {0, 1, 2, 3}})
     ->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+
+BENCHMARK_CAPTURE(BM_FilmSurfactantSolve, cpu, Device::Cpu)
+    ->ArgNames({"L", "tolerance"})->ArgsProduct({{20000}, {0, 1}})->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_FilmSurfactantSolve, cuda, Device::Cuda)
+    ->ArgNames({"L", "tolerance"})->ArgsProduct({{20000, 60000}, {0, 1}})->UseManualTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace

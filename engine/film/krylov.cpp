@@ -89,23 +89,32 @@ RIME_XPU_INLINE void setOmega(BiCgStabScalars* sc, DotPair tts) {
     sc->omega = tts.first > 0.0 ? tts.second / tts.first : 0.0;
 }
 
+// The stop test on r . r of the updated residual: false, with stop = 1, once it meets the
+// tolerance (or is not finite).
+RIME_XPU_INLINE bool residualAbove(BiCgStabScalars* sc, double rr) {
+    sc->residual = sqrt(rr) / sc->bnorm;
+    if (sc->residual > sc->tolerance) return true;
+    sc->stop = 1;
+    return false;
+}
+
+// beta and the new rho from r . r0 of the updated residual.
+RIME_XPU_INLINE void nextDirection(BiCgStabScalars* sc, double rhoNew) {
+    sc->beta = (rhoNew / sc->rho) * (sc->alpha / sc->omega);
+    sc->rho = rhoNew;
+}
+
 // The iteration's end, from r . r and r . r0 of the updated residual: the stop test, beta and
 // the new rho.
 RIME_XPU_INLINE void finishIteration(BiCgStabScalars* sc, DotPair rrr0) {
     if (sc->stop) return;
     ++sc->iterations;
-    sc->residual = sqrt(rrr0.first) / sc->bnorm;
-    if (!(sc->residual > sc->tolerance)) {
-        sc->stop = 1;
-        return;
-    }
+    if (!residualAbove(sc, rrr0.first)) return;
     if (sc->omega == 0.0) {
         sc->stop = 2;
         return;
     }
-    const double rhoNew = rrr0.second;
-    sc->beta = (rhoNew / sc->rho) * (sc->alpha / sc->omega);
-    sc->rho = rhoNew;
+    nextDirection(sc, rrr0.second);
 }
 
 // Reads the scalars (one wait) into the result; b = 0 leaves x = 0.
@@ -372,13 +381,28 @@ void fusedHalfStepPreconditioned(core::Device d, int64_t n, SparseMatrixView A, 
         DotPair{}, SumPair{}, RIME_XPU_LAMBDA(DotPair tts) { setOmega(sc, tts); });
 }
 
-// The scalar steps of an iteration, for the cluster kernel (krylov_cluster.cuh): the same
-// functions as the launched passes'.
-struct IterationSteps {
-    RIME_XPU_INLINE static void alpha(BiCgStabScalars* sc, double r0v) { setAlpha(sc, r0v); }
-    RIME_XPU_INLINE static void omega(BiCgStabScalars* sc, double tt, double ts) { setOmega(sc, DotPair{tt, ts}); }
-    RIME_XPU_INLINE static void finish(BiCgStabScalars* sc, double rr, double rr0) {
-        finishIteration(sc, DotPair{rr, rr0});
+// The scalar steps of the cluster kernel's two-barrier iteration (krylov_cluster.cuh), from the
+// launched passes' functions. Its first reduction carries, beside r0 . v, r . r of the residual
+// the last iteration left: iteration k's stop test (the same test on the same exact r . r) runs
+// at the start of iteration k + 1, whose product is then wasted. Its second gives r . r0 of the
+// new residual as s . r0 - omega t . r0 (r = s - omega t), so beta is known before r is stored:
+// an iteration needs no third barrier. That sum differs from r . r0 by rounding only; it sets
+// beta, and the stop test and the returned residual stay exact.
+struct ClusterSteps {
+    RIME_XPU_INLINE static void alpha(BiCgStabScalars* sc, double r0v, double rr) {
+        if (sc->stop) return;
+        if (sc->iterations > 0 && !residualAbove(sc, rr)) return;
+        setAlpha(sc, r0v);
+    }
+    RIME_XPU_INLINE static void omega(BiCgStabScalars* sc, double tt, double ts, double sr0, double tr0) {
+        if (sc->stop) return;
+        setOmega(sc, DotPair{tt, ts});
+        ++sc->iterations;
+        if (sc->omega == 0.0) {
+            sc->stop = 2;
+            return;
+        }
+        nextDirection(sc, sr0 - sc->omega * tr0);
     }
 };
 
@@ -424,7 +448,7 @@ KrylovResult bicgstab(core::Device d, const SparseMatrixView& A, const core::Buf
     // was 1.33x slower at 12 000 rows, and one cluster has at most 16 SMs.
     if (!M && d == core::Device::Cuda && opt.persistentKernel) {
         const cluster::Vectors vec{r0, x, r, pBuf[0].data(), vBuf[0].data()};
-        if (cluster::launchBicgstab<BiCgStabScalars, IterationSteps>(A, vec, sc, opt.maxIterations)) {
+        if (cluster::launchBicgstab<BiCgStabScalars, ClusterSteps>(A, vec, sc, opt.maxIterations)) {
             fusedTrueResidual(d, n, A, b, x, sc);
             return finishSolve(d, scalars, xBuf, opt);
         }

@@ -1,23 +1,23 @@
 // The unpreconditioned fused BiCGSTAB (krylov.cpp) as one kernel on one thread-block cluster
 // (Hopper, sm_90): up to 16 blocks of 1 024 threads, co-scheduled by the hardware, that separate
-// the three dependent passes of an iteration with the cluster's hardware barrier and exchange
+// the two dependent passes of an iteration with the cluster's hardware barrier and exchange
 // their partial dot products through distributed shared memory. Why: on the small systems of a
 // 20k-L film (1 200 rows) an iteration's passes as launched kernels cost three launches each,
 // and session 9's grid-wide persistent kernel (a software barrier of atomics and polling in L2
 // over 150 blocks, the vectors in global memory) still took ~18 us an iteration (ncu, session
-// 10). Included by krylov.cpp in CUDA translation units only. `Steps` supplies the launched
-// passes' scalar steps (alpha, omega and the iteration's end).
+// 10). Included by krylov.cpp in CUDA translation units only. `Steps` supplies the scalar steps
+// (krylov.cpp's ClusterSteps, made of the launched passes' functions).
 //
 // Block b owns rows [b R, (b + 1) R) (R a power of two, at most kMaxRowsPerBlock) and keeps its
 // slices of the iteration's vectors (r, p, v, s, t, x) in its shared memory: a product gathers
 // column j from block j / R's shared memory (distributed shared memory) instead of L2, whose
 // round trips were 44% of the stalls. Each row gets a group of 1 024 / R lanes (at most 32), so
-// every row of a block runs at once. The matrix stays in global memory (read-only, cached in L1
-// after the first iteration). Warp 0 of every block folds the block partials in the same fixed
+// every row of a block runs at once. Each block copies its rows of the matrix into shared memory
+// once, as equal-length slots per thread. Warp 0 of every block folds the block partials in the same fixed
 // order, so every block derives the same alpha, omega, beta and stop decision. The barrier
 // (arrive.release / wait.acquire) orders each pass's shared-memory writes before the next
-// pass's reads. Measured (H100, session 10, the 20k bench): 7.50 ms a frame against 8.23 ms with
-// the grid kernel, in the same call.
+// pass's reads. Measured (H100, session 10, the 20k bench, three passes an iteration then):
+// 7.50 ms a frame against 8.23 ms with the grid kernel, in the same call.
 #pragma once
 
 #include <cooperative_groups.h>
@@ -44,48 +44,64 @@ struct Vectors {
     const double* v;
 };
 
-// One pass's reduction, called by every thread with its (a, b): the block's sums (fixed
-// core::WarpSum trees) into `slot` (this block's shared memory), the cluster barrier, then warp 0 folds every block's slot in
-// block order (lane k reads block k's, then a fixed tree: every block gets the same bits), runs
-// step(&scalars, a, b), and every thread reads the scalars back. Why warp 0 alone: with every
-// warp folding and stepping, those repeated instructions outnumbered the product's (ncu,
-// session 10: ~1 000 instructions a warp an iteration, 0.25 issued a cycle).
-template <typename Scalars, typename Step>
-__device__ inline void passReduction(cooperative_groups::cluster_group& cluster, double a, double b, double* warpSums,
-                                     double* slot, Scalars* shared, Scalars& sc, Step step) {
+// One pass's reduction of N sums, called by every thread with its values (non-zero at row
+// leaders only): the warp's row leaders summed by shuffles across its row groups, the block's
+// warps by warp 0 (a fixed core::WarpSum tree), and lane b of warp 0 stores the block's totals
+// into row `rank` of block b's `table` (distributed shared memory) before the cluster barrier;
+// after it warp 0 folds its own table in block order (lane k holds block k's row, then a fixed
+// tree: every block gets the same bits), runs step(&scalars, sums), and every thread reads the
+// scalars back. The stores before the barrier replace remote loads after it (a round trip
+// less on each pass's critical path). Why warp 0 alone: with every warp folding and stepping,
+// those repeated instructions outnumbered the product's (ncu, session 10: ~1 000 instructions a
+// warp an iteration, 0.25 issued a cycle).
+template <int kRowLanes, int N, typename Scalars, typename Step>
+__device__ inline void passReduction(cooperative_groups::cluster_group& cluster, double (&values)[N],
+                                     double* warpSums, double (*table)[N], Scalars* shared, Scalars& sc,
+                                     Step step) {
     const int lane = static_cast<int>(threadIdx.x) % 32, warp = static_cast<int>(threadIdx.x) / 32;
-    a = core::WarpSum(a, 32);
-    b = core::WarpSum(b, 32);
-    if (lane == 0) {
-        warpSums[warp] = a;
-        warpSums[kWarps + warp] = b;
+#pragma unroll
+    for (int k = 0; k < N; ++k) {
+        for (int offset = kRowLanes; offset < 32; offset *= 2)
+            values[k] += __shfl_xor_sync(0xffffffffu, values[k], offset);
+        if (lane == 0) warpSums[k * kWarps + warp] = values[k];
     }
     __syncthreads();
+    const unsigned blocks = cluster.num_blocks();
     if (warp == 0) {
-        a = core::WarpSum(warpSums[lane], 32);
-        b = core::WarpSum(warpSums[kWarps + lane], 32);
-        if (lane == 0) {
-            slot[0] = a;
-            slot[1] = b;
+        double total[N];
+#pragma unroll
+        for (int k = 0; k < N; ++k) total[k] = core::WarpSum(warpSums[k * kWarps + lane], 32);
+        if (static_cast<unsigned>(lane) < blocks) {
+            double* row = cluster.map_shared_rank(table[cluster.block_rank()], lane);
+#pragma unroll
+            for (int k = 0; k < N; ++k) row[k] = total[k];
         }
     }
     cluster.sync();
     if (warp == 0) {
-        double va = 0.0, vb = 0.0;
-        if (static_cast<unsigned>(lane) < cluster.num_blocks()) {
-            const double* remote = cluster.map_shared_rank(slot, lane);
-            va = remote[0];
-            vb = remote[1];
-        }
-        va = core::WarpSum(va, 32);
-        vb = core::WarpSum(vb, 32);
+        double sums[N];
+#pragma unroll
+        for (int k = 0; k < N; ++k) sums[k] = core::WarpSum(static_cast<unsigned>(lane) < blocks ? table[lane][k] : 0.0, 32);
         if (lane == 0) {
-            step(&sc, va, vb);
+            step(&sc, sums);
             *shared = sc;
         }
     }
     __syncthreads();
     sc = *shared;
+}
+
+// Matrix slots a thread keeps in shared memory (kernel below): rows of up to 96 entries (the
+// film's E rows have ~50; 64 at 4 lanes a row) at 8 bytes of value and 2 of column a slot,
+// beside the gathered window (kMaxRows doubles) and the static shared memory (~18 KB).
+template <int kRowLanes>
+constexpr int slotCapacity() {
+    return 96 / kRowLanes < 16 ? 96 / kRowLanes : 16;
+}
+template <int kRowLanes>
+constexpr size_t dynamicSharedBytes() {
+    return static_cast<size_t>(slotCapacity<kRowLanes>()) * kThreads * (sizeof(double) + sizeof(uint16_t)) +
+           static_cast<size_t>(kMaxRows) * sizeof(double);
 }
 
 // The block's vector slices, in shared memory.
@@ -99,15 +115,28 @@ struct Slices {
                                  // loop for the barriers' release to wait for
 };
 
+// Two passes, two barriers an iteration (Steps: alpha(sc, r0 . v, r . r) and
+// omega(sc, t . t, t . s, s . r0, t . r0); krylov.cpp's ClusterSteps says why that is the same
+// iteration). Each pass first forms the vector its product reads (pass 1: r + beta (p - omega v)
+// with r = s - omega t; pass 2: s = r - alpha v) at every column of the block's window (the
+// columns its rows reference, read from their blocks' slices), then the product reads that
+// local copy: one shared-memory load an entry instead of four (pass 1) or two. Why: those
+// random loads' bank conflicts, not the barriers, were most of an iteration (the bench's
+// BM_FilmSurfactantSolve, H100, session 11: 13.4 us an iteration, 5.4 without the products).
+// No vector is read before a barrier has passed since it was written: s and t (pass 2), r and
+// v (pass 1) are written only by their owners before the barrier that ends the pass.
 template <typename Scalars, typename Steps, int kRowLanes>
 __global__ void __launch_bounds__(kThreads, 1)
     bicgstabKernel(SparseMatrixView A, Vectors vec, Scalars* scalarsOut, int maxIterations, int rowShift) {
+    core::cuda::awaitPredecessor();  // the set-up's vectors and scalars are the previous kernel's
     namespace cg = cooperative_groups;
     cg::cluster_group cluster = cg::this_cluster();
     __shared__ Slices mine;
-    __shared__ double warpSums[2 * kWarps];
-    __shared__ double partial[3][2];  // this block's sums for the three passes
-    __shared__ Scalars shared;        // warp 0's scalars after each pass, for every thread
+    __shared__ double warpSums[4 * kWarps];
+    __shared__ double table1[kMaxBlocks][2];  // every block's pass-1 sums
+    __shared__ double table2[kMaxBlocks][4];  // every block's pass-2 sums
+    __shared__ Scalars shared;                // warp 0's scalars after each pass, for every thread
+    __shared__ unsigned longest, windowBegin, windowEnd;  // the block's longest row, its columns' range
     const int64_t n = A.rows;
     const int rowsPerBlock = 1 << rowShift;
     const unsigned rowMask = static_cast<unsigned>(rowsPerBlock - 1);
@@ -118,83 +147,130 @@ __global__ void __launch_bounds__(kThreads, 1)
     const int64_t i = first + local;
     const bool row = local < rowsPerBlock && i < n;
     const bool leader = row && groupLane == 0;
-    // Pointers to column j's entry in its block's slice of a vector: block j >> rowShift.
-    auto remote = [&](const double* slice, uint32_t j) {
-        return cluster.map_shared_rank(slice, static_cast<int>(j >> rowShift)) + (j & rowMask);
-    };
-    // The slices of r, p and v (the set-up's, in global memory); every block's before any gather.
+    // Column j's slices: block j >> rowShift, place j & rowMask.
+    auto owner = [&](unsigned j) { return cluster.map_shared_rank(&mine, static_cast<int>(j >> rowShift)); };
+    // The set-up's r, p and v (global memory) into every block's slices before any gather: r
+    // as s with t = 0, so that pass 1's r = s - omega t is r.
     for (int k = threadIdx.x; k < rowsPerBlock; k += kThreads) {
         const int64_t g = first + k;
-        mine.r[k] = g < n ? vec.r[g] : 0.0;
+        mine.s[k] = g < n ? vec.r[g] : 0.0;
+        mine.t[k] = 0.0;
         mine.p[0][k] = g < n ? vec.p[g] : 0.0;
         mine.v[0][k] = g < n ? vec.v[g] : 0.0;
         mine.x[k] = g < n ? vec.x[g] : 0.0;
     }
-    cluster.sync();
     const uint64_t kBegin = row ? A.offsets[i] : 0, kEnd = row ? A.offsets[i + 1] : 0;
+    // The block's longest row and the range of the columns its rows reference (its own rows
+    // among them).
+    if (threadIdx.x == 0) {
+        longest = 0;
+        windowBegin = static_cast<unsigned>(first);
+        windowEnd = static_cast<unsigned>(min(first + rowsPerBlock, n));
+    }
+    __syncthreads();
+    {
+        unsigned lo = windowBegin, hi = windowEnd;
+        for (uint64_t k = kBegin + groupLane; k < kEnd; k += kRowLanes) {
+            const unsigned j = A.columns[k];
+            lo = min(lo, j);
+            hi = max(hi, j + 1);
+        }
+        atomicMin(&windowBegin, lo);
+        atomicMax(&windowEnd, hi);
+        if (leader) atomicMax(&longest, static_cast<unsigned>(kEnd - kBegin));
+    }
+    __syncthreads();
+    const unsigned lo = windowBegin, hi = windowEnd;
+    // The block's rows of the matrix into shared memory, as slots: slot q of this thread holds
+    // its row's entry kBegin + groupLane + q kRowLanes (its column less the window's start), a
+    // padding slot 0 at the row's own column. Every thread of the block walks the same number
+    // of slots (the longest row's, up to slotCapacity<kRowLanes>; entries past that are read
+    // from global memory), so a product's loop has no divergent tail and no global loads.
+    constexpr int kCapacity = slotCapacity<kRowLanes>();
+    const int slots = min(kCapacity, static_cast<int>((longest + kRowLanes - 1) / kRowLanes));
+    extern __shared__ double dynamicShared[];
+    double* slotValues = dynamicShared;                                // [slot][thread]
+    double* window = dynamicShared + kCapacity * kThreads;             // [column - lo]
+    uint16_t* slotColumns = reinterpret_cast<uint16_t*>(window + kMaxRows);  // [slot][thread]
+    const uint16_t self = static_cast<uint16_t>(row ? i - lo : 0);
+    for (int q = 0; q < slots; ++q) {
+        const uint64_t k = kBegin + groupLane + static_cast<uint64_t>(q) * kRowLanes;
+        const int at = q * kThreads + static_cast<int>(threadIdx.x);
+        slotValues[at] = k < kEnd ? A.values[k] : 0.0;
+        slotColumns[at] = k < kEnd ? static_cast<uint16_t>(A.columns[k] - lo) : self;
+    }
+    const uint64_t tailBegin = kBegin + groupLane + static_cast<uint64_t>(slots) * kRowLanes;
+    // The product of row i with the window's vector.
+    auto product = [&]() {
+        double acc = 0.0;
+#pragma unroll 4  // several entries' loads in flight before the first use
+        for (int q = 0; q < slots; ++q) {
+            const int at = q * kThreads + static_cast<int>(threadIdx.x);
+            acc += slotValues[at] * window[slotColumns[at]];
+        }
+        for (uint64_t k = tailBegin; k < kEnd; k += kRowLanes) acc += __ldg(A.values + k) * window[__ldg(A.columns + k) - lo];
+        return core::WarpSum(acc, kRowLanes);
+    };
+    cluster.sync();
     const double diagonal = row ? A.diagonal[i] : 0.0, r0i = row ? vec.r0[i] : 0.0;
+    const int place = static_cast<int>(i - lo);
     Scalars sc = *scalarsOut;  // the set-up's (written by the kernel before this one)
     int cur = 0;
     while (!sc.stop && sc.iterations < maxIterations) {
-        const double* p = mine.p[cur];
-        const double* v = mine.v[cur];
         double* pNew = mine.p[1 - cur];
         double* vNew = mine.v[1 - cur];
         const double beta = sc.beta, omega = sc.omega;
-        // 1. pNew = r + beta (p - omega v) on the fly, vNew = A pNew, r0 . vNew.
-        double acc = 0.0;
-#pragma unroll 4  // several entries' gathers in flight before the first use
-        for (uint64_t k = kBegin + groupLane; k < kEnd; k += kRowLanes) {
-            const uint32_t j = __ldg(A.columns + k);
-            acc += __ldg(A.values + k) * (*remote(mine.r, j) + beta * (*remote(p, j) - omega * *remote(v, j)));
+        // 1. pNew = r + beta (p - omega v), r = s - omega t, over the window; vNew = A pNew;
+        //    r0 . vNew, and r . r for the last iteration's stop test.
+        for (unsigned j = lo + threadIdx.x; j < hi; j += kThreads) {
+            const Slices* o = owner(j);
+            const unsigned c = j & rowMask;
+            window[j - lo] = (o->s[c] - omega * o->t[c]) + beta * (o->p[cur][c] - omega * o->v[cur][c]);
         }
-        acc = core::WarpSum(acc, kRowLanes);
-        double dot = 0.0;
+        __syncthreads();
+        const double av = product();
+        double sums1[2] = {0.0, 0.0};
         if (leader) {
-            const double pi = mine.r[local] + beta * (p[local] - omega * v[local]);
-            pNew[local] = pi;
-            const double vi = diagonal * pi + acc;
-            vNew[local] = vi;
-            dot = r0i * vi;
-        }
-        passReduction(cluster, dot, 0.0, warpSums, partial[0], &shared, sc,
-                      [](Scalars* c, double r0v, double) { Steps::alpha(c, r0v); });
-        if (sc.stop) break;  // breakdown: every thread has the same scalars
-        const double alpha = sc.alpha;
-        // 2. s = r - alpha vNew on the fly, t = A s, t . t and t . s.
-        acc = 0.0;
-#pragma unroll 4
-        for (uint64_t k = kBegin + groupLane; k < kEnd; k += kRowLanes) {
-            const uint32_t j = __ldg(A.columns + k);
-            acc += __ldg(A.values + k) * (*remote(mine.r, j) - alpha * *remote(vNew, j));
-        }
-        acc = core::WarpSum(acc, kRowLanes);
-        double tt = 0.0, ts = 0.0;
-        if (leader) {
-            const double si = mine.r[local] - alpha * vNew[local];
-            mine.s[local] = si;
-            const double ti = diagonal * si + acc;
-            mine.t[local] = ti;
-            tt = ti * ti;
-            ts = ti * si;
-        }
-        // Every block's reads of this block's r (pass 2's gathers) end at this reduction's
-        // barrier, before pass 3 overwrites it.
-        passReduction(cluster, tt, ts, warpSums, partial[1], &shared, sc,
-                      [](Scalars* c, double ttAll, double tsAll) { Steps::omega(c, ttAll, tsAll); });
-        const double omegaNew = sc.omega;
-        // 3. x += alpha pNew + omega s, r = s - omega t, r . r and r . r0 (the block's own rows).
-        double rr = 0.0, rr0 = 0.0;
-        if (leader) {
-            const double si = mine.s[local];
-            mine.x[local] += alpha * pNew[local] + omegaNew * si;
-            const double ri = si - omegaNew * mine.t[local];
+            const double ri = mine.s[local] - omega * mine.t[local];
             mine.r[local] = ri;
-            rr = ri * ri;
-            rr0 = ri * r0i;
+            const double pi = window[place];
+            pNew[local] = pi;
+            const double vi = diagonal * pi + av;
+            vNew[local] = vi;
+            sums1[0] = r0i * vi;
+            sums1[1] = ri * ri;
         }
-        passReduction(cluster, rr, rr0, warpSums, partial[2], &shared, sc,
-                      [](Scalars* c, double rrAll, double rr0All) { Steps::finish(c, rrAll, rr0All); });
+        passReduction<kRowLanes>(cluster, sums1, warpSums, table1, &shared, sc,
+                                 [](Scalars* c, const double* u) { Steps::alpha(c, u[0], u[1]); });
+        if (sc.stop) break;  // converged (the last iteration's x), or breakdown: every thread has the same scalars
+        const double alpha = sc.alpha;
+        // 2. s = r - alpha vNew over the window (every block's r and vNew were stored before the
+        //    barrier above), t = A s; t . t, t . s, s . r0 and t . r0.
+        for (unsigned j = lo + threadIdx.x; j < hi; j += kThreads) {
+            const Slices* o = owner(j);
+            const unsigned c = j & rowMask;
+            window[j - lo] = o->r[c] - alpha * o->v[1 - cur][c];
+        }
+        __syncthreads();
+        const double as = product();
+        double sums2[4] = {0.0, 0.0, 0.0, 0.0};
+        double si = 0.0;
+        if (leader) {
+            si = window[place];
+            mine.s[local] = si;
+            const double ti = diagonal * si + as;
+            mine.t[local] = ti;
+            sums2[0] = ti * ti;
+            sums2[1] = ti * si;
+            sums2[2] = si * r0i;
+            sums2[3] = ti * r0i;
+        }
+        // Every block's reads of this block's s and t (pass 1) ended at the barrier above,
+        // before this pass overwrote them; the next pass 1 reads them after this barrier.
+        passReduction<kRowLanes>(cluster, sums2, warpSums, table2, &shared, sc,
+                                 [](Scalars* c, const double* u) { Steps::omega(c, u[0], u[1], u[2], u[3]); });
+        // 3. x += alpha pNew + omega s, the block's own rows (no barrier: x is never gathered).
+        if (leader) mine.x[local] += alpha * pNew[local] + sc.omega * si;
         cur = 1 - cur;
     }
     if (leader) vec.x[i] = mine.x[local];
@@ -212,6 +288,12 @@ bool launchWith(const SparseMatrixView& A, const Vectors& vec, Scalars* sc, int 
     auto kernel = bicgstabKernel<Scalars, Steps, kRowLanes>;
     static const bool nonPortable =
         cudaFuncSetAttribute(kernel, cudaFuncAttributeNonPortableClusterSizeAllowed, 1) == cudaSuccess;
+    static const bool slotsFit = cudaFuncSetAttribute(kernel, cudaFuncAttributeMaxDynamicSharedMemorySize,
+                                                      static_cast<int>(dynamicSharedBytes<kRowLanes>())) == cudaSuccess;
+    if (!slotsFit) {
+        (void)cudaGetLastError();
+        return false;
+    }
     const int64_t rowsPerBlock = int64_t(1) << rowShift;
     const int blocks = static_cast<int>((A.rows + rowsPerBlock - 1) / rowsPerBlock);
     if (blocks > (nonPortable ? kMaxBlocks : 8)) return false;
@@ -223,7 +305,7 @@ bool launchWith(const SparseMatrixView& A, const Vectors& vec, Scalars* sc, int 
     cudaLaunchConfig_t config{};
     config.gridDim = dim3(static_cast<unsigned>(blocks));
     config.blockDim = dim3(kThreads);
-    config.dynamicSmemBytes = 0;
+    config.dynamicSmemBytes = dynamicSharedBytes<kRowLanes>();
     config.stream = nullptr;
     config.attrs = &attribute;
     config.numAttrs = 1;
@@ -232,7 +314,9 @@ bool launchWith(const SparseMatrixView& A, const Vectors& vec, Scalars* sc, int 
         (void)cudaGetLastError();
         return false;
     }
-    const cudaError_t e = cudaLaunchKernelEx(&config, kernel, A, vec, sc, maxIterations, rowShift);
+    const cudaError_t e =
+        core::cuda::launchKernel(kernel, config.gridDim, config.blockDim, {&attribute, dynamicSharedBytes<kRowLanes>()}, A, vec,
+                                 sc, maxIterations, rowShift);
     if (e != cudaSuccess) {
         (void)cudaGetLastError();  // clear it: the caller falls back to the launched passes
         return false;

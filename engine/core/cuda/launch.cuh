@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "../device.h"
@@ -36,10 +37,60 @@ inline void check(cudaError_t e, const char* what, const char* file, int line) {
 
 inline constexpr int kThreads = 256;
 
+// Programmatic dependent launch (sm_90). Every kernel of the CUDA backend is launched with
+// programmaticStreamSerializationAllowed (launchKernel) and begins with awaitPredecessor():
+// it waits until the kernel before it on the stream has finished and its writes are visible,
+// touching no memory before that, and then lets the kernel after it launch. The next kernel's
+// blocks are thus already resident, waiting, when this one ends, instead of paying the launch
+// latency after it: a 20k-L substep is ~90 kernels of a few microseconds each. Stream order
+// and every result are unchanged (each kernel still starts its work after the previous one
+// ended; so do copies, which are not programmatic). Without the attribute (or before sm_90)
+// the wait returns at once. RIME_CUDA_DEPENDENT_LAUNCH=0 launches without it (to compare).
+__device__ inline void awaitPredecessor() {
+#if defined(__CUDA_ARCH__) && __CUDA_ARCH__ >= 900
+    asm volatile("griddepcontrol.wait;" ::: "memory");
+    asm volatile("griddepcontrol.launch_dependents;" ::: "memory");
+#endif
+}
+
+// Whether launchKernel sets the attribute (read once from RIME_CUDA_DEPENDENT_LAUNCH).
+bool dependentLaunch();
+
+// What a launch may add to launchKernel's: one more attribute (a cluster's dimension) and
+// dynamic shared memory.
+struct LaunchExtras {
+    const cudaLaunchAttribute* attribute = nullptr;
+    size_t dynamicShared = 0;
+};
+
+// kernel<<<grid, block>>>(args...) on the legacy default stream, with programmatic
+// serialisation (above) unless turned off.
+template <typename... Params, typename... Args>
+cudaError_t launchKernel(void (*kernel)(Params...), dim3 grid, dim3 block, LaunchExtras extras, Args&&... args) {
+    cudaLaunchAttribute attributes[2];
+    unsigned count = 0;
+    if (dependentLaunch()) {
+        attributes[count] = cudaLaunchAttribute{};
+        attributes[count].id = cudaLaunchAttributeProgrammaticStreamSerialization;
+        attributes[count].val.programmaticStreamSerializationAllowed = 1;
+        ++count;
+    }
+    if (extras.attribute) attributes[count++] = *extras.attribute;
+    cudaLaunchConfig_t config{};
+    config.gridDim = grid;
+    config.blockDim = block;
+    config.dynamicSmemBytes = extras.dynamicShared;
+    config.stream = nullptr;
+    config.attrs = attributes;
+    config.numAttrs = count;
+    return cudaLaunchKernelEx(&config, kernel, std::forward<Args>(args)...);
+}
+
 // Grid-stride so that any n fits in the grid limit; for the usual sizes each
 // thread handles exactly one index.
 template <typename F>
 __global__ void forKernel(int64_t n, F f) {
+    awaitPredecessor();
     const int64_t stride = static_cast<int64_t>(gridDim.x) * blockDim.x;
     for (int64_t i = static_cast<int64_t>(blockIdx.x) * blockDim.x + threadIdx.x; i < n;
          i += stride)
@@ -52,9 +103,8 @@ inline unsigned gridFor(int64_t blocks) {
 
 template <typename F>
 void launch(int64_t n, F f) {
-    forKernel<<<gridFor((n + kThreads - 1) / kThreads), kThreads>>>(n, f);
+    RIME_CUDA_CHECK(launchKernel(forKernel<F>, gridFor((n + kThreads - 1) / kThreads), kThreads, {}, n, f));
     ::rime::core::detail::countLaunch();
-    RIME_CUDA_CHECK(cudaGetLastError());
     RIME_CUDA_DEBUG_SYNC();
 }
 
@@ -94,6 +144,7 @@ __device__ inline void foldStrided(int64_t n, T identity, F& f, Op& op, T* share
 
 template <typename T, typename F, typename Op>
 __global__ void reduceKernel(int64_t n, T identity, F f, Op op, T* partial) {
+    awaitPredecessor();
     // Raw storage: a __shared__ T would need T to have a trivial default
     // constructor, which user structs with member initialisers lack.
     __shared__ alignas(T) unsigned char storage[sizeof(T) * kThreads];
@@ -118,9 +169,9 @@ T foldPartialsOnHost(const std::vector<T>& partial, T identity, Op op) {
 template <typename T, typename F, typename Op>
 void launchPartials(int64_t n, int64_t blocks, T identity, F f, Op op, T* partial) {
     if (blocks == 0) return;
-    reduceKernel<<<static_cast<unsigned>(blocks), kThreads>>>(n, identity, f, op, partial);
+    RIME_CUDA_CHECK(launchKernel(reduceKernel<T, F, Op>, static_cast<unsigned>(blocks), kThreads, {}, n,
+                                 identity, f, op, partial));
     ::rime::core::detail::countLaunch();
-    RIME_CUDA_CHECK(cudaGetLastError());
 }
 
 template <typename T, typename F, typename Op>
@@ -160,6 +211,7 @@ __device__ inline T shuffleDown(const T& value, int offset) {
 
 template <typename T, typename Term, typename Op, typename Finish>
 __global__ void rowFoldKernel(int64_t n, const uint64_t* offsets, T identity, Term term, Op op, Finish finish) {
+    awaitPredecessor();
     const int lane = static_cast<int>(threadIdx.x) % kRowLanes;
     const int64_t row = (static_cast<int64_t>(blockIdx.x) * blockDim.x + threadIdx.x) / kRowLanes;
     T acc = identity;
@@ -186,16 +238,16 @@ template <typename T, typename Term, typename Op, typename Finish>
 void rowFold(int64_t n, const uint64_t* offsets, T identity, Term term, Op op, Finish finish) {
     static_assert(kThreads % kRowLanes == 0, "a block holds whole warps");
     const int64_t threads = n * kRowLanes;
-    rowFoldKernel<<<gridFor((threads + kThreads - 1) / kThreads), kThreads>>>(n, offsets, identity, term, op,
-                                                                             finish);
+    RIME_CUDA_CHECK(launchKernel(rowFoldKernel<T, Term, Op, Finish>, gridFor((threads + kThreads - 1) / kThreads),
+                                 kThreads, {}, n, offsets, identity, term, op, finish));
     ::rime::core::detail::countLaunch();
-    RIME_CUDA_CHECK(cudaGetLastError());
     RIME_CUDA_DEBUG_SYNC();
 }
 
 // then(identity) for an empty input.
 template <typename T, typename Then>
 __global__ void thenOfIdentityKernel(T identity, Then then) {
+    awaitPredecessor();
     then(identity);
 }
 
@@ -233,7 +285,7 @@ __device__ inline void lastBlockFolds(T* partial, unsigned* ticket, T identity, 
     new (&shared[threadIdx.x]) T(acc);
     foldShared(shared, op);
     if (threadIdx.x == 0) {
-        *ticket = 0;  // for the next reduction (kernels on the one stream do not overlap)
+        *ticket = 0;  // for the next reduction (which reads it only after this grid ended)
         then(shared[0]);
     }
 }
@@ -242,6 +294,7 @@ __device__ inline void lastBlockFolds(T* partial, unsigned* ticket, T identity, 
 // same bits) and calls then(total): one launch, no second kernel waiting on the first.
 template <typename T, typename F, typename Op, typename Then>
 __global__ void reduceThenKernel(int64_t n, T identity, F f, Op op, T* partial, unsigned* ticket, Then then) {
+    awaitPredecessor();
     __shared__ alignas(T) unsigned char storage[sizeof(T) * kThreads];
     __shared__ bool last;
     T* shared = reinterpret_cast<T*>(storage);
@@ -259,15 +312,14 @@ void reduceThen(int64_t n, T identity, F f, Op op, Then then) {
     static_assert(std::is_trivially_copyable_v<T>, "reduceThen passes T by value");
     const int64_t blocks = reduceBlocks(n, "ReduceThen");
     if (blocks == 0) {
-        thenOfIdentityKernel<<<1, 1>>>(identity, then);
+        RIME_CUDA_CHECK(launchKernel(thenOfIdentityKernel<T, Then>, 1, 1, {}, identity, then));
     } else {
         ScratchLease scratch(sizeof(T) * static_cast<size_t>(blocks));
         T* partial = static_cast<T*>(scratch.data());
-        reduceThenKernel<<<static_cast<unsigned>(blocks), kThreads>>>(n, identity, f, op, partial,
-                                                                    reductionTicket(), then);
+        RIME_CUDA_CHECK(launchKernel(reduceThenKernel<T, F, Op, Then>, static_cast<unsigned>(blocks), kThreads,
+                                     {}, n, identity, f, op, partial, reductionTicket(), then));
     }
     ::rime::core::detail::countLaunch();
-    RIME_CUDA_CHECK(cudaGetLastError());
     RIME_CUDA_DEBUG_SYNC();
 }
 
@@ -282,6 +334,7 @@ template <typename T, typename U, typename Term, typename Op, typename Finish, t
 __global__ void rowFoldReduceThenKernel(int64_t n, const uint64_t* offsets, T identity, Term term, Op op,
                                         Finish finish, U uIdentity, UOp uop, U* partial, unsigned* ticket,
                                         Then then) {
+    awaitPredecessor();
     constexpr int kWarps = kThreads / kRowLanes;
     __shared__ alignas(U) unsigned char storage[sizeof(U) * kThreads];
     __shared__ bool last;
@@ -314,17 +367,17 @@ void rowFoldReduceThen(int64_t n, const uint64_t* offsets, T identity, Term term
     static_assert(std::is_trivially_copyable_v<U>, "RowFoldReduceThen passes U by value");
     constexpr int64_t kWarps = kThreads / kRowLanes;
     if (n <= 0) {
-        thenOfIdentityKernel<<<1, 1>>>(uIdentity, then);
+        RIME_CUDA_CHECK(launchKernel(thenOfIdentityKernel<U, Then>, 1, 1, {}, uIdentity, then));
     } else {
         const int64_t wanted = (n + kWarps - 1) / kWarps;
         const int64_t blocks = wanted < kRowFoldBlocks ? wanted : kRowFoldBlocks;
         ScratchLease scratch(sizeof(U) * static_cast<size_t>(blocks));
         U* partial = static_cast<U*>(scratch.data());
-        rowFoldReduceThenKernel<<<static_cast<unsigned>(blocks), kThreads>>>(
-            n, offsets, identity, term, op, finish, uIdentity, uop, partial, reductionTicket(), then);
+        RIME_CUDA_CHECK(launchKernel(rowFoldReduceThenKernel<T, U, Term, Op, Finish, UOp, Then>,
+                                     static_cast<unsigned>(blocks), kThreads, {}, n, offsets, identity, term,
+                                     op, finish, uIdentity, uop, partial, reductionTicket(), then));
     }
     ::rime::core::detail::countLaunch();
-    RIME_CUDA_CHECK(cudaGetLastError());
     RIME_CUDA_DEBUG_SYNC();
 }
 

@@ -6,6 +6,7 @@
 #include <cub/device/device_scan.cuh>
 
 #include <algorithm>
+#include <cstdlib>
 #include <mutex>
 
 #include "../parallel.h"
@@ -104,6 +105,7 @@ __device__ int stageTile(const T* src, int64_t n, int64_t base, T* tile) {
 template <typename T>
 __global__ void __launch_bounds__(kStageThreads) sliceSumKernel(const T* in, int64_t n,
                                                                  T* sliceSum) {
+    awaitPredecessor();
     __shared__ T tile[kBlock];
     const int count = stageTile(in, n, static_cast<int64_t>(blockIdx.x) * kBlock, tile);
     if (threadIdx.x != 0) return;
@@ -117,6 +119,7 @@ __global__ void __launch_bounds__(kStageThreads) sliceSumKernel(const T* in, int
 template <typename T>
 __global__ void __launch_bounds__(kStageThreads) scanSliceSumsKernel(T* sums, int64_t count,
                                                                       T* total) {
+    awaitPredecessor();
     __shared__ T tile[kBlock];
     T acc = T(0);  // meaningful in thread 0 only
     for (int64_t base = 0; base < count; base += kBlock) {
@@ -139,6 +142,7 @@ __global__ void __launch_bounds__(kStageThreads) scanSliceSumsKernel(T* sums, in
 template <typename T>
 __global__ void __launch_bounds__(kStageThreads) sliceScanKernel(const T* in, T* out, int64_t n,
                                                                   const T* slicePrefix) {
+    awaitPredecessor();
     __shared__ T tile[kBlock];
     const int64_t base = static_cast<int64_t>(blockIdx.x) * kBlock;
     const int count = stageTile(in, n, base, tile);
@@ -167,15 +171,13 @@ T blockedExclusiveScan(const T* in, T* out, int64_t n) {
     T* sums = at<T>(scratch, sumsAt);
     T* total = at<T>(scratch, totalAt);
     const unsigned grid = static_cast<unsigned>(slices);
-    sliceSumKernel<<<grid, kStageThreads>>>(in, n, sums);
+    RIME_CUDA_CHECK(launchKernel(sliceSumKernel<T>, grid, kStageThreads, {}, in, n, sums));
     ::rime::core::detail::countLaunch();
-    RIME_CUDA_CHECK(cudaGetLastError());
-    scanSliceSumsKernel<<<1, kStageThreads>>>(sums, slices, total);
+    RIME_CUDA_CHECK(launchKernel(scanSliceSumsKernel<T>, 1, kStageThreads, {}, sums, slices, total));
     ::rime::core::detail::countLaunch();
-    RIME_CUDA_CHECK(cudaGetLastError());
-    sliceScanKernel<<<grid, kStageThreads>>>(in, out, n, sums);
+    RIME_CUDA_CHECK(launchKernel(sliceScanKernel<T>, grid, kStageThreads, {}, in, out, n,
+                                 static_cast<const T*>(sums)));
     ::rime::core::detail::countLaunch();
-    RIME_CUDA_CHECK(cudaGetLastError());
     T host = T(0);
     ::rime::core::detail::countHostWait();
     RIME_CUDA_CHECK(cudaMemcpy(&host, total, sizeof(T), cudaMemcpyDeviceToHost));
@@ -219,6 +221,16 @@ void cubSortByKey(K* keys, uint32_t* values, int64_t n, int keyBits) {
 }
 
 }  // namespace
+
+// ------------------------------------------------------- dependent launch ---
+
+bool dependentLaunch() {
+    static const bool on = [] {
+        const char* v = std::getenv("RIME_CUDA_DEPENDENT_LAUNCH");
+        return !(v && v[0] == '0' && v[1] == '\0');
+    }();
+    return on;
+}
 
 // ------------------------------------------------------------ ScratchLease ---
 
