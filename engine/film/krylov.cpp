@@ -280,6 +280,28 @@ namespace {
 // result, folded as Reduce folds them (so on the CPU the bits of a product followed by a
 // ReduceThen).
 
+// The scalars of a new solve from b . b and r . r of its initial residual: ||b||, rho = r . r
+// (r0 = r) and the stop codes.
+RIME_XPU_INLINE BiCgStabScalars initialScalars(double bb, double rr, double tolerance) {
+    BiCgStabScalars s{};
+    s.tolerance = tolerance;
+    s.bnorm = sqrt(bb);
+    if (s.bnorm == 0.0) {
+        s.stop = 3;  // x = 0 solves it (the host zeroes x)
+    } else {
+        s.residual = sqrt(rr) / s.bnorm;
+        s.initialResidual = s.residual;
+        s.rho = rr;  // r0 . r with r0 = r
+        if (!(s.residual > s.tolerance)) s.stop = 4;  // the guess already meets it
+    }
+    return s;
+}
+
+// ||b - A x|| / ||b|| from r . r of that residual.
+RIME_XPU_INLINE void setTrueResidual(BiCgStabScalars* sc, double rr) {
+    sc->trueResidual = sc->bnorm > 0.0 ? sqrt(rr) / sc->bnorm : 0.0;
+}
+
 // r = r0 = b - A x, p = r, v = 0; the scalars reset with ||b||, rho = r . r and the stop codes.
 void fusedSetUp(core::Device d, int64_t n, SparseMatrixView A, const double* b, const double* x, double* r, double* r0,
                 double* p, double* v, double tolerance, BiCgStabScalars* sc) {
@@ -295,20 +317,7 @@ void fusedSetUp(core::Device d, int64_t n, SparseMatrixView A, const double* b, 
             return DotPair{b[i] * b[i], ri * ri};
         },
         DotPair{}, SumPair{},
-        RIME_XPU_LAMBDA(DotPair bbrr) {
-            BiCgStabScalars s{};
-            s.tolerance = tolerance;
-            s.bnorm = sqrt(bbrr.first);
-            if (s.bnorm == 0.0) {
-                s.stop = 3;  // x = 0 solves it (the host zeroes x)
-            } else {
-                s.residual = sqrt(bbrr.second) / s.bnorm;
-                s.initialResidual = s.residual;
-                s.rho = bbrr.second;  // r0 . r with r0 = r
-                if (!(s.residual > s.tolerance)) s.stop = 4;  // the guess already meets it
-            }
-            *sc = s;
-        });
+        RIME_XPU_LAMBDA(DotPair bbrr) { *sc = initialScalars(bbrr.first, bbrr.second, tolerance); });
 }
 
 
@@ -389,6 +398,10 @@ void fusedHalfStepPreconditioned(core::Device d, int64_t n, SparseMatrixView A, 
 // an iteration needs no third barrier. That sum differs from r . r0 by rounding only; it sets
 // beta, and the stop test and the returned residual stay exact.
 struct ClusterSteps {
+    RIME_XPU_INLINE static void setUp(BiCgStabScalars* sc, double bb, double rr, double tolerance) {
+        *sc = initialScalars(bb, rr, tolerance);
+    }
+    RIME_XPU_INLINE static void trueResidual(BiCgStabScalars* sc, double rr) { setTrueResidual(sc, rr); }
     RIME_XPU_INLINE static void alpha(BiCgStabScalars* sc, double r0v, double rr) {
         if (sc->stop) return;
         if (sc->iterations > 0 && !residualAbove(sc, rr)) return;
@@ -416,8 +429,7 @@ void fusedTrueResidual(core::Device d, int64_t n, SparseMatrixView A, const doub
             const double ri = b[i] - (A.diagonal[i] * x[i] + offDiagonal);
             return ri * ri;
         },
-        0.0, SumD{},
-        RIME_XPU_LAMBDA(double rr) { sc->trueResidual = sc->bnorm > 0.0 ? sqrt(rr) / sc->bnorm : 0.0; });
+        0.0, SumD{}, RIME_XPU_LAMBDA(double rr) { setTrueResidual(sc, rr); });
 }
 
 }  // namespace
@@ -427,6 +439,22 @@ KrylovResult bicgstab(core::Device d, const SparseMatrixView& A, const core::Buf
     const int64_t n = bBuf.size();
     if (A.rows != n || xBuf.size() != n) throw Error("bicgstab: the matrix and the vectors differ in size");
     const LinearOperator* M = opt.preconditioner;
+    core::Buffer<BiCgStabScalars> scalars(d, 1);
+    BiCgStabScalars* sc = scalars.data();
+#if defined(RIME_XPU_LAUNCH)
+    // Up to cluster::kMaxRows (4 096) rows: the whole solve, its set-up and its true residual
+    // included, in one kernel on one thread-block cluster (krylov_cluster.cuh). Measured on the
+    // H100 (session 10, the bench's bubble, 1 200 rows): 20k frames 7.50 ms against 8.23 ms with
+    // session 9's grid-wide persistent kernel and 8.90 ms with the launched passes, in the same
+    // call (session 11's changes to the kernel: docs/film-dynamics.md). Larger systems keep the
+    // launched passes: session 9's grid kernel was 1.33x slower at 12 000 rows, and one cluster
+    // has at most 16 SMs.
+    if (!M && d == core::Device::Cuda && opt.persistentKernel) {
+        const cluster::Vectors vec{bBuf.data(), xBuf.data()};
+        if (cluster::launchBicgstab<BiCgStabScalars, ClusterSteps>(A, vec, sc, opt.maxIterations, opt.tolerance))
+            return finishSolve(d, scalars, xBuf, opt);
+    }
+#endif
     // Without a preconditioner the direction update is folded into the next product, which
     // reads the old p and v at every column while writing the new ones: two of each.
     core::Buffer<double> rBuf(d, n), r0Buf(d, n), sBuf(d, n), tBuf(d, n);
@@ -436,24 +464,7 @@ KrylovResult bicgstab(core::Device d, const SparseMatrixView& A, const core::Buf
     double* x = xBuf.data();
     double *r = rBuf.data(), *r0 = r0Buf.data(), *s = sBuf.data(), *t = tBuf.data();
     const double* b = bBuf.data();
-    core::Buffer<BiCgStabScalars> scalars(d, 1);
-    BiCgStabScalars* sc = scalars.data();
     fusedSetUp(d, n, A, b, x, r, r0, pBuf[0].data(), vBuf[0].data(), opt.tolerance, sc);
-#if defined(RIME_XPU_LAUNCH)
-    // Up to cluster::kMaxRows (4 096) rows: the iterations in one kernel on one thread-block
-    // cluster (krylov_cluster.cuh); the set-up above and the true residual below as usual.
-    // Measured on the H100 (session 10, the bench's bubble, 1 200 rows): 20k frames 7.50 ms
-    // against 8.23 ms with session 9's grid-wide persistent kernel and 8.90 ms with the launched
-    // passes, in the same call. Larger systems keep the launched passes: session 9's grid kernel
-    // was 1.33x slower at 12 000 rows, and one cluster has at most 16 SMs.
-    if (!M && d == core::Device::Cuda && opt.persistentKernel) {
-        const cluster::Vectors vec{r0, x, r, pBuf[0].data(), vBuf[0].data()};
-        if (cluster::launchBicgstab<BiCgStabScalars, ClusterSteps>(A, vec, sc, opt.maxIterations)) {
-            fusedTrueResidual(d, n, A, b, x, sc);
-            return finishSolve(d, scalars, xBuf, opt);
-        }
-    }
-#endif
     StopPolling polling(d, opt);
     int current = 0;  // which of the two p and v buffers holds the current ones (no preconditioner)
     for (int it = 0; it < opt.maxIterations; ++it) {

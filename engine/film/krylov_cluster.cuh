@@ -34,14 +34,11 @@ inline constexpr int kMaxBlocks = 16;  // H100's largest (non-portable) cluster
 inline constexpr int kMaxRowsPerBlock = 256;
 inline constexpr int64_t kMaxRows = int64_t(kMaxBlocks) * kMaxRowsPerBlock;
 
-// The set-up's vectors (global memory): r0, the iterate x (updated in place), and the first r,
-// p and v (copied into the blocks' slices).
+// The solve's vectors (global memory): the right-hand side and the iterate (the initial guess
+// on entry, the solution on return).
 struct Vectors {
-    const double* r0;
+    const double* b;
     double* x;
-    const double* r;
-    const double* p;
-    const double* v;
 };
 
 // One pass's reduction of N sums, called by every thread with its values (non-zero at row
@@ -51,9 +48,10 @@ struct Vectors {
 // after it warp 0 folds its own table in block order (lane k holds block k's row, then a fixed
 // tree: every block gets the same bits), runs step(&scalars, sums), and every thread reads the
 // scalars back. The stores before the barrier replace remote loads after it (a round trip
-// less on each pass's critical path). Why warp 0 alone: with every warp folding and stepping,
-// those repeated instructions outnumbered the product's (ncu, session 10: ~1 000 instructions a
-// warp an iteration, 0.25 issued a cycle).
+// less on each pass's critical path; every warp storing its own sums to every block instead
+// made the iteration 1.2x slower, session 11). Why warp 0 alone: with every warp folding and
+// stepping, those repeated instructions outnumbered the product's (ncu, session 10: ~1 000
+// instructions a warp an iteration, 0.25 issued a cycle).
 template <int kRowLanes, int N, typename Scalars, typename Step>
 __device__ inline void passReduction(cooperative_groups::cluster_group& cluster, double (&values)[N],
                                      double* warpSums, double (*table)[N], Scalars* shared, Scalars& sc,
@@ -81,7 +79,8 @@ __device__ inline void passReduction(cooperative_groups::cluster_group& cluster,
     if (warp == 0) {
         double sums[N];
 #pragma unroll
-        for (int k = 0; k < N; ++k) sums[k] = core::WarpSum(static_cast<unsigned>(lane) < blocks ? table[lane][k] : 0.0, 32);
+        for (int k = 0; k < N; ++k)
+            sums[k] = core::WarpSum(static_cast<unsigned>(lane) < blocks ? table[lane][k] : 0.0, 32);
         if (lane == 0) {
             step(&sc, sums);
             *shared = sc;
@@ -115,6 +114,10 @@ struct Slices {
                                  // loop for the barriers' release to wait for
 };
 
+// The whole solve: the set-up (r = r0 = b - A x, p = r, v = 0 and the scalars, as krylov.cpp's
+// fusedSetUp), the iterations, and the true residual of the result (fusedTrueResidual), each
+// product with its reduction.
+//
 // Two passes, two barriers an iteration (Steps: alpha(sc, r0 . v, r . r) and
 // omega(sc, t . t, t . s, s . r0, t . r0); krylov.cpp's ClusterSteps says why that is the same
 // iteration). Each pass first forms the vector its product reads (pass 1: r + beta (p - omega v)
@@ -127,15 +130,16 @@ struct Slices {
 // v (pass 1) are written only by their owners before the barrier that ends the pass.
 template <typename Scalars, typename Steps, int kRowLanes>
 __global__ void __launch_bounds__(kThreads, 1)
-    bicgstabKernel(SparseMatrixView A, Vectors vec, Scalars* scalarsOut, int maxIterations, int rowShift) {
-    core::cuda::awaitPredecessor();  // the set-up's vectors and scalars are the previous kernel's
+    bicgstabKernel(SparseMatrixView A, Vectors vec, Scalars* scalarsOut, int maxIterations, int rowShift,
+                   double tolerance) {
+    core::cuda::awaitPredecessor();  // b and x are the previous kernels'
     namespace cg = cooperative_groups;
     cg::cluster_group cluster = cg::this_cluster();
     __shared__ Slices mine;
     __shared__ double warpSums[4 * kWarps];
-    __shared__ double table1[kMaxBlocks][2];  // every block's pass-1 sums
-    __shared__ double table2[kMaxBlocks][4];  // every block's pass-2 sums
-    __shared__ Scalars shared;                // warp 0's scalars after each pass, for every thread
+    __shared__ double table1[kMaxBlocks][2];  // every block's pass-1 sums (and the true residual's)
+    __shared__ double table2[kMaxBlocks][4];  // every block's pass-2 sums (and the set-up's)
+    __shared__ Scalars shared;       // warp 0's scalars after each pass, for every thread
     __shared__ unsigned longest, windowBegin, windowEnd;  // the block's longest row, its columns' range
     const int64_t n = A.rows;
     const int rowsPerBlock = 1 << rowShift;
@@ -149,16 +153,6 @@ __global__ void __launch_bounds__(kThreads, 1)
     const bool leader = row && groupLane == 0;
     // Column j's slices: block j >> rowShift, place j & rowMask.
     auto owner = [&](unsigned j) { return cluster.map_shared_rank(&mine, static_cast<int>(j >> rowShift)); };
-    // The set-up's r, p and v (global memory) into every block's slices before any gather: r
-    // as s with t = 0, so that pass 1's r = s - omega t is r.
-    for (int k = threadIdx.x; k < rowsPerBlock; k += kThreads) {
-        const int64_t g = first + k;
-        mine.s[k] = g < n ? vec.r[g] : 0.0;
-        mine.t[k] = 0.0;
-        mine.p[0][k] = g < n ? vec.p[g] : 0.0;
-        mine.v[0][k] = g < n ? vec.v[g] : 0.0;
-        mine.x[k] = g < n ? vec.x[g] : 0.0;
-    }
     const uint64_t kBegin = row ? A.offsets[i] : 0, kEnd = row ? A.offsets[i + 1] : 0;
     // The block's longest row and the range of the columns its rows reference (its own rows
     // among them).
@@ -189,8 +183,8 @@ __global__ void __launch_bounds__(kThreads, 1)
     constexpr int kCapacity = slotCapacity<kRowLanes>();
     const int slots = min(kCapacity, static_cast<int>((longest + kRowLanes - 1) / kRowLanes));
     extern __shared__ double dynamicShared[];
-    double* slotValues = dynamicShared;                                // [slot][thread]
-    double* window = dynamicShared + kCapacity * kThreads;             // [column - lo]
+    double* slotValues = dynamicShared;                                      // [slot][thread]
+    double* window = dynamicShared + kCapacity * kThreads;                   // [column - lo]
     uint16_t* slotColumns = reinterpret_cast<uint16_t*>(window + kMaxRows);  // [slot][thread]
     const uint16_t self = static_cast<uint16_t>(row ? i - lo : 0);
     for (int q = 0; q < slots; ++q) {
@@ -200,8 +194,10 @@ __global__ void __launch_bounds__(kThreads, 1)
         slotColumns[at] = k < kEnd ? static_cast<uint16_t>(A.columns[k] - lo) : self;
     }
     const uint64_t tailBegin = kBegin + groupLane + static_cast<uint64_t>(slots) * kRowLanes;
-    // The product of row i with the window's vector.
+    // The product of row i with the window's vector (after a block barrier: every thread's
+    // part of the window written).
     auto product = [&]() {
+        __syncthreads();
         double acc = 0.0;
 #pragma unroll 4  // several entries' loads in flight before the first use
         for (int q = 0; q < slots; ++q) {
@@ -211,10 +207,32 @@ __global__ void __launch_bounds__(kThreads, 1)
         for (uint64_t k = tailBegin; k < kEnd; k += kRowLanes) acc += __ldg(A.values + k) * window[__ldg(A.columns + k) - lo];
         return core::WarpSum(acc, kRowLanes);
     };
-    cluster.sync();
-    const double diagonal = row ? A.diagonal[i] : 0.0, r0i = row ? vec.r0[i] : 0.0;
+    const double diagonal = row ? A.diagonal[i] : 0.0, bi = row ? vec.b[i] : 0.0;
     const int place = static_cast<int>(i - lo);
-    Scalars sc = *scalarsOut;  // the set-up's (written by the kernel before this one)
+    Scalars sc{};
+    // 0. The set-up: r = r0 = b - A x, kept as s with t = 0 (pass 1's r = s - omega t is then
+    //    r), p = r, v = 0; b . b and r . r.
+    for (unsigned j = lo + threadIdx.x; j < hi; j += kThreads) window[j - lo] = vec.x[j];
+    const double ax = product();
+    double r0i = 0.0;
+    {
+        double sums0[4] = {0.0, 0.0, 0.0, 0.0};
+        if (leader) {
+            const double xi = window[place];
+            r0i = bi - (diagonal * xi + ax);
+            mine.x[local] = xi;
+            mine.s[local] = r0i;
+            mine.t[local] = 0.0;
+            mine.p[0][local] = r0i;
+            mine.v[0][local] = 0.0;
+            sums0[0] = bi * bi;
+            sums0[1] = r0i * r0i;
+        }
+        // table2: a block that has passed this barrier may store its pass-1 sums into table1
+        // while another block still folds this reduction's.
+        passReduction<kRowLanes>(cluster, sums0, warpSums, table2, &shared, sc,
+                                 [tolerance](Scalars* c, const double* u) { Steps::setUp(c, u[0], u[1], tolerance); });
+    }
     int cur = 0;
     while (!sc.stop && sc.iterations < maxIterations) {
         double* pNew = mine.p[1 - cur];
@@ -227,7 +245,6 @@ __global__ void __launch_bounds__(kThreads, 1)
             const unsigned c = j & rowMask;
             window[j - lo] = (o->s[c] - omega * o->t[c]) + beta * (o->p[cur][c] - omega * o->v[cur][c]);
         }
-        __syncthreads();
         const double av = product();
         double sums1[2] = {0.0, 0.0};
         if (leader) {
@@ -251,7 +268,6 @@ __global__ void __launch_bounds__(kThreads, 1)
             const unsigned c = j & rowMask;
             window[j - lo] = o->r[c] - alpha * o->v[1 - cur][c];
         }
-        __syncthreads();
         const double as = product();
         double sums2[4] = {0.0, 0.0, 0.0, 0.0};
         double si = 0.0;
@@ -269,11 +285,23 @@ __global__ void __launch_bounds__(kThreads, 1)
         // before this pass overwrote them; the next pass 1 reads them after this barrier.
         passReduction<kRowLanes>(cluster, sums2, warpSums, table2, &shared, sc,
                                  [](Scalars* c, const double* u) { Steps::omega(c, u[0], u[1], u[2], u[3]); });
-        // 3. x += alpha pNew + omega s, the block's own rows (no barrier: x is never gathered).
+        // 3. x += alpha pNew + omega s, the block's own rows (gathered only after the loop).
         if (leader) mine.x[local] += alpha * pNew[local] + sc.omega * si;
         cur = 1 - cur;
     }
-    if (leader) vec.x[i] = mine.x[local];
+    // 4. The true residual ||b - A x|| / ||b|| of the result, after a barrier: every block's x
+    //    stored, and every block done with table1 (the loop may have left at its pass 1).
+    cluster.sync();
+    for (unsigned j = lo + threadIdx.x; j < hi; j += kThreads) window[j - lo] = owner(j)->x[j & rowMask];
+    const double axEnd = product();
+    double sums3[2] = {0.0, 0.0};
+    if (leader) {
+        const double ri = bi - (diagonal * mine.x[local] + axEnd);
+        sums3[0] = ri * ri;
+        vec.x[i] = mine.x[local];
+    }
+    passReduction<kRowLanes>(cluster, sums3, warpSums, table1, &shared, sc,
+                             [](Scalars* c, const double* u) { Steps::trueResidual(c, u[0]); });
     // No block may leave while another can still read its shared memory.
     cluster.sync();
     if (cluster.block_rank() == 0 && threadIdx.x == 0) *scalarsOut = sc;
@@ -284,7 +312,8 @@ __global__ void __launch_bounds__(kThreads, 1)
 // n exceeds kMaxRows or a cluster of that size cannot be launched (the caller then runs the
 // launched passes).
 template <typename Scalars, typename Steps, int kRowLanes>
-bool launchWith(const SparseMatrixView& A, const Vectors& vec, Scalars* sc, int maxIterations, int rowShift) {
+bool launchWith(const SparseMatrixView& A, const Vectors& vec, Scalars* sc, int maxIterations, int rowShift,
+                double tolerance) {
     auto kernel = bicgstabKernel<Scalars, Steps, kRowLanes>;
     static const bool nonPortable =
         cudaFuncSetAttribute(kernel, cudaFuncAttributeNonPortableClusterSizeAllowed, 1) == cudaSuccess;
@@ -316,7 +345,7 @@ bool launchWith(const SparseMatrixView& A, const Vectors& vec, Scalars* sc, int 
     }
     const cudaError_t e =
         core::cuda::launchKernel(kernel, config.gridDim, config.blockDim, {&attribute, dynamicSharedBytes<kRowLanes>()}, A, vec,
-                                 sc, maxIterations, rowShift);
+                                 sc, maxIterations, rowShift, tolerance);
     if (e != cudaSuccess) {
         (void)cudaGetLastError();  // clear it: the caller falls back to the launched passes
         return false;
@@ -326,15 +355,15 @@ bool launchWith(const SparseMatrixView& A, const Vectors& vec, Scalars* sc, int 
 }
 
 template <typename Scalars, typename Steps>
-bool launchBicgstab(const SparseMatrixView& A, const Vectors& vec, Scalars* sc, int maxIterations) {
+bool launchBicgstab(const SparseMatrixView& A, const Vectors& vec, Scalars* sc, int maxIterations, double tolerance) {
     if (A.rows < 1 || A.rows > kMaxRows) return false;
     int rowShift = 5;  // R >= 32
     while ((int64_t(1) << rowShift) * kMaxBlocks < A.rows) ++rowShift;
     switch (kThreads >> rowShift) {  // lanes a row
-        case 4: return launchWith<Scalars, Steps, 4>(A, vec, sc, maxIterations, rowShift);
-        case 8: return launchWith<Scalars, Steps, 8>(A, vec, sc, maxIterations, rowShift);
-        case 16: return launchWith<Scalars, Steps, 16>(A, vec, sc, maxIterations, rowShift);
-        default: return launchWith<Scalars, Steps, 32>(A, vec, sc, maxIterations, rowShift);
+        case 4: return launchWith<Scalars, Steps, 4>(A, vec, sc, maxIterations, rowShift, tolerance);
+        case 8: return launchWith<Scalars, Steps, 8>(A, vec, sc, maxIterations, rowShift, tolerance);
+        case 16: return launchWith<Scalars, Steps, 16>(A, vec, sc, maxIterations, rowShift, tolerance);
+        default: return launchWith<Scalars, Steps, 32>(A, vec, sc, maxIterations, rowShift, tolerance);
     }
 }
 

@@ -90,22 +90,31 @@ struct HashGridView {
 #if defined(__CUDA_ARCH__)
 namespace detail {
 
-// One round of a warp search: each lane's slot s (where `valid`) is a hit when it is within
-// r2 of p and in `cell` (other cells share the bucket); f(j, rank) runs in each hit's lane,
-// rank = *hits + the hits of the lanes below, and *hits grows by the round's hits.
+// One round of a warp search on slots already read: each lane's point q (index j, where
+// `valid`) is a hit when it is within r2 of p and in `cell` (other cells share the bucket);
+// f(j, rank) runs in each hit's lane, rank = *hits + the hits of the lanes below, and *hits
+// grows by the round's hits.
 template <typename F>
-__device__ inline void rankWarpHits(const HashGridView& g, const Vec3f& p, float r2, const Vec3i& cell, uint32_t s,
-                                    bool valid, int lane, uint32_t* hits, F& f) {
+__device__ inline void rankLoadedHits(const HashGridView& g, const Vec3f& p, float r2, const Vec3i& cell,
+                                      const Vec3f& q, uint32_t j, bool valid, int lane, uint32_t* hits, F& f) {
     bool hit = false;
     if (valid) {
-        const Vec3f q = g.sortedPositions[s];
         const Vec3f d = q - p;
         const float d2 = d.x * d.x + d.y * d.y + d.z * d.z;
         hit = d2 <= r2 && g.cellOf(q) == cell;
     }
     const unsigned mask = __ballot_sync(0xFFFFFFFFu, hit);
-    if (hit) f(g.sortedIndex[s], *hits + static_cast<uint32_t>(__popc(mask & ((1u << lane) - 1u))));
+    if (hit) f(j, *hits + static_cast<uint32_t>(__popc(mask & ((1u << lane) - 1u))));
     *hits += static_cast<uint32_t>(__popc(mask));
+}
+
+// The same for each lane's slot s: its point read, and its index where it is a hit.
+template <typename F>
+__device__ inline void rankWarpHits(const HashGridView& g, const Vec3f& p, float r2, const Vec3i& cell, uint32_t s,
+                                    bool valid, int lane, uint32_t* hits, F& f) {
+    const Vec3f q = valid ? g.sortedPositions[s] : Vec3f{};
+    auto put = [&](uint32_t, uint32_t rank) { f(g.sortedIndex[s], rank); };
+    rankLoadedHits(g, p, r2, cell, q, 0u, valid, lane, hits, put);
 }
 
 // The lanes' values summed over this lane and the ones below it (an inclusive warp scan).
@@ -186,19 +195,42 @@ RIME_XPU_INLINE uint32_t forEachNeighborFlatInWarp(const HashGridView& g, const 
     const uint32_t slots = __shfl_sync(0xFFFFFFFFu, inclusive, 31);
     const uint32_t start = inclusive - count;  // this lane's cell's first place in the sequence (lanes >= cells: slots)
     uint32_t hits = 0;
-    for (uint32_t base = 0; base < slots; base += 32) {
-        const uint32_t at = base + static_cast<uint32_t>(lane);
-        // The cell holding place `at`: the last lane whose start is <= at (empty cells share
-        // the next one's start, so the last such lane is the non-empty one).
-        int k = 0;
-        for (int step = 16; step > 0; step /= 2) {
-            const int next = k + step;
-            const uint32_t s = __shfl_sync(0xFFFFFFFFu, start, next & 31);
-            if (next < 32 && s <= at) k = next;
+    // kAhead rounds of 32 slots at a time: their slots are placed and their points and indices
+    // read before the first is ranked, so the reads of one round no longer wait for the last
+    // round's (a dense search is ~85 rounds, each two dependent reads: session 11's ncu had the
+    // E -> L search at 61 us a substep). The rounds are ranked in order: the same ranks.
+    constexpr int kAhead = 4;
+    for (uint32_t base = 0; base < slots; base += 32 * kAhead) {
+        int cellOfRound[kAhead];
+        uint32_t slot[kAhead];
+#pragma unroll
+        for (int u = 0; u < kAhead; ++u) {
+            const uint32_t at = base + 32u * u + static_cast<uint32_t>(lane);
+            // The cell holding place `at`: the last lane whose start is <= at (empty cells
+            // share the next one's start, so the last such lane is the non-empty one).
+            int k = 0;
+            for (int step = 16; step > 0; step /= 2) {
+                const int next = k + step;
+                const uint32_t s = __shfl_sync(0xFFFFFFFFu, start, next & 31);
+                if (next < 32 && s <= at) k = next;
+            }
+            const uint32_t cellBegin = __shfl_sync(0xFFFFFFFFu, begin, k);
+            const uint32_t cellStart = __shfl_sync(0xFFFFFFFFu, start, k);
+            cellOfRound[u] = k;
+            slot[u] = at < slots ? cellBegin + (at - cellStart) : 0xFFFFFFFFu;
         }
-        const uint32_t cellBegin = __shfl_sync(0xFFFFFFFFu, begin, k);
-        const uint32_t cellStart = __shfl_sync(0xFFFFFFFFu, start, k);
-        detail::rankWarpHits(g, p, r2, cellAt(k), cellBegin + (at - cellStart), at < slots, lane, &hits, f);
+        Vec3f q[kAhead];
+        uint32_t j[kAhead];
+#pragma unroll
+        for (int u = 0; u < kAhead; ++u) {
+            const bool valid = slot[u] != 0xFFFFFFFFu;
+            q[u] = valid ? g.sortedPositions[slot[u]] : Vec3f{};
+            j[u] = valid ? g.sortedIndex[slot[u]] : 0u;
+        }
+#pragma unroll
+        for (int u = 0; u < kAhead; ++u)
+            detail::rankLoadedHits(g, p, r2, cellAt(cellOfRound[u]), q[u], j[u], slot[u] != 0xFFFFFFFFu, lane, &hits,
+                                   f);
     }
     return hits;
 #endif

@@ -101,32 +101,58 @@ inline unsigned gridFor(int64_t blocks) {
     return static_cast<unsigned>(blocks < INT_MAX ? blocks : INT_MAX);
 }
 
+// The device's multiprocessors (read once).
+int multiprocessors();
+
+// ParallelFor's block size: kThreads, or where n / kThreads blocks would leave multiprocessors
+// idle, the largest power of two (at least a warp) that still gives every multiprocessor a
+// block. Why: a thread per L point at 20k L is 79 blocks of 256 on the H100's 132
+// multiprocessors, and such loops (L's projection onto the surface: ~50 E neighbours a point)
+// are latency-bound, so the idle 53 were lost time.
+inline int blockSizeFor(int64_t n) {
+    const int64_t sms = multiprocessors();
+    int threads = kThreads;
+    while (threads > 32 && (n + threads - 1) / threads < sms) threads /= 2;
+    return threads;
+}
+
 template <typename F>
 void launch(int64_t n, F f) {
-    RIME_CUDA_CHECK(launchKernel(forKernel<F>, gridFor((n + kThreads - 1) / kThreads), kThreads, {}, n, f));
+    const int threads = blockSizeFor(n);
+    RIME_CUDA_CHECK(launchKernel(forKernel<F>, gridFor((n + threads - 1) / threads), threads, {}, n, f));
     ::rime::core::detail::countLaunch();
     RIME_CUDA_DEBUG_SYNC();
 }
 
-// Reductions: a grid of at most kMaxReduceBlocks blocks strides over the input (element i to
-// thread i mod the grid's threads, so a few thousand elements still get a thread each: an f
-// that walks a neighbour list would otherwise leave a handful of blocks serial); each thread
-// folds its elements in order, a fixed shared-memory tree combines the block's threads, and
-// the block partials are folded by foldPartials' fixed order. The order depends only on n, so
-// the result is the same on every run (but is not the CPU's: its slices are kBlock long).
+// Reductions: a grid of at most kMaxReduceBlocks blocks of ParallelFor's block size
+// (blockSizeFor) strides over the input (element i to thread i mod the grid's threads, so a
+// few thousand elements still get a thread each: an f that walks a neighbour list would
+// otherwise leave a handful of blocks serial); each thread folds its elements in order, a fixed
+// shared-memory tree combines the block's threads, and the block partials are folded by
+// foldPartials' fixed order. The order depends only on n (and the device's multiprocessor
+// count), so the result is the same on every run (but is not the CPU's: its slices are kBlock
+// long).
 inline constexpr int64_t kMaxReduceBlocks = 1024;
 
-inline int64_t reduceBlocks(int64_t n, const char*) {
-    const int64_t wanted = (n + kThreads - 1) / kThreads;
-    return wanted < kMaxReduceBlocks ? wanted : kMaxReduceBlocks;
+struct ReduceShape {
+    int64_t blocks;
+    int threads;
+};
+
+inline ReduceShape reduceShape(int64_t n) {
+    const int threads = blockSizeFor(n);
+    const int64_t wanted = (n + threads - 1) / threads;
+    return {wanted < kMaxReduceBlocks ? wanted : kMaxReduceBlocks, threads};
 }
 
-// shared[0..kThreads) folded by the tree (stride kThreads/2, ..., 1), into shared[0].
+// shared[0..width) folded by the tree (stride width/2, ..., 1), into shared[0]; width is a
+// power of two, the block's threads sharing the work.
 template <typename T, typename Op>
-__device__ inline void foldShared(T* shared, Op& op) {
+__device__ inline void foldShared(T* shared, Op& op, int width) {
     __syncthreads();
-    for (int stride = kThreads / 2; stride > 0; stride /= 2) {
-        if (threadIdx.x < stride) shared[threadIdx.x] = op(shared[threadIdx.x], shared[threadIdx.x + stride]);
+    for (int stride = width / 2; stride > 0; stride /= 2) {
+        for (int t = static_cast<int>(threadIdx.x); t < stride; t += static_cast<int>(blockDim.x))
+            shared[t] = op(shared[t], shared[t + stride]);
         __syncthreads();
     }
 }
@@ -134,12 +160,12 @@ __device__ inline void foldShared(T* shared, Op& op) {
 // The block's fold of its elements, in shared[0] for every thread of the block on return.
 template <typename T, typename F, typename Op>
 __device__ inline void foldStrided(int64_t n, T identity, F& f, Op& op, T* shared) {
-    const int64_t stride = static_cast<int64_t>(gridDim.x) * kThreads;
+    const int64_t stride = static_cast<int64_t>(gridDim.x) * blockDim.x;
     T acc = identity;
-    for (int64_t i = static_cast<int64_t>(blockIdx.x) * kThreads + threadIdx.x; i < n; i += stride)
+    for (int64_t i = static_cast<int64_t>(blockIdx.x) * blockDim.x + threadIdx.x; i < n; i += stride)
         acc = op(acc, f(i));
     new (&shared[threadIdx.x]) T(acc);
-    foldShared(shared, op);
+    foldShared(shared, op, static_cast<int>(blockDim.x));
 }
 
 template <typename T, typename F, typename Op>
@@ -167,9 +193,9 @@ T foldPartialsOnHost(const std::vector<T>& partial, T identity, Op op) {
 
 // One partial per block into partial[0, blocks).
 template <typename T, typename F, typename Op>
-void launchPartials(int64_t n, int64_t blocks, T identity, F f, Op op, T* partial) {
-    if (blocks == 0) return;
-    RIME_CUDA_CHECK(launchKernel(reduceKernel<T, F, Op>, static_cast<unsigned>(blocks), kThreads, {}, n,
+void launchPartials(int64_t n, ReduceShape shape, T identity, F f, Op op, T* partial) {
+    if (shape.blocks == 0) return;
+    RIME_CUDA_CHECK(launchKernel(reduceKernel<T, F, Op>, static_cast<unsigned>(shape.blocks), shape.threads, {}, n,
                                  identity, f, op, partial));
     ::rime::core::detail::countLaunch();
 }
@@ -177,12 +203,12 @@ void launchPartials(int64_t n, int64_t blocks, T identity, F f, Op op, T* partia
 template <typename T, typename F, typename Op>
 T reduce(int64_t n, T identity, F f, Op op) {
     static_assert(std::is_trivially_copyable_v<T>, "Reduce copies partials with cudaMemcpy");
-    const int64_t blocks = reduceBlocks(n, "Reduce");
-    std::vector<T> host(static_cast<size_t>(blocks), identity);
+    const ReduceShape shape = reduceShape(n);
+    std::vector<T> host(static_cast<size_t>(shape.blocks), identity);
     {
-        ScratchLease scratch(sizeof(T) * static_cast<size_t>(blocks));
+        ScratchLease scratch(sizeof(T) * static_cast<size_t>(shape.blocks));
         T* partial = static_cast<T*>(scratch.data());
-        launchPartials(n, blocks, identity, f, op, partial);
+        launchPartials(n, shape, identity, f, op, partial);
         // Synchronous: also reports a fault inside the kernel.
         ::rime::core::detail::countHostWait();
         RIME_CUDA_CHECK(cudaMemcpy(host.data(), partial, sizeof(T) * host.size(),
@@ -279,11 +305,14 @@ __device__ inline void lastBlockFolds(T* partial, unsigned* ticket, T identity, 
     __syncthreads();
     if (!last) return;
     __threadfence();
-    T acc = identity;
-    for (unsigned b = threadIdx.x; b < gridDim.x; b += kThreads) acc = op(acc, loadFromL2(partial + b));
     __syncthreads();  // every thread is done with `shared` (it held this block's fold)
-    new (&shared[threadIdx.x]) T(acc);
-    foldShared(shared, op);
+    // kThreads lanes whatever the block's size: lane l folds partials l, l + kThreads, ...
+    for (int l = static_cast<int>(threadIdx.x); l < kThreads; l += static_cast<int>(blockDim.x)) {
+        T acc = identity;
+        for (unsigned b = static_cast<unsigned>(l); b < gridDim.x; b += kThreads) acc = op(acc, loadFromL2(partial + b));
+        new (&shared[l]) T(acc);
+    }
+    foldShared(shared, op, kThreads);
     if (threadIdx.x == 0) {
         *ticket = 0;  // for the next reduction (which reads it only after this grid ended)
         then(shared[0]);
@@ -310,13 +339,13 @@ __global__ void reduceThenKernel(int64_t n, T identity, F f, Op op, T* partial, 
 template <typename T, typename F, typename Op, typename Then>
 void reduceThen(int64_t n, T identity, F f, Op op, Then then) {
     static_assert(std::is_trivially_copyable_v<T>, "reduceThen passes T by value");
-    const int64_t blocks = reduceBlocks(n, "ReduceThen");
-    if (blocks == 0) {
+    const ReduceShape shape = reduceShape(n);
+    if (shape.blocks == 0) {
         RIME_CUDA_CHECK(launchKernel(thenOfIdentityKernel<T, Then>, 1, 1, {}, identity, then));
     } else {
-        ScratchLease scratch(sizeof(T) * static_cast<size_t>(blocks));
+        ScratchLease scratch(sizeof(T) * static_cast<size_t>(shape.blocks));
         T* partial = static_cast<T*>(scratch.data());
-        RIME_CUDA_CHECK(launchKernel(reduceThenKernel<T, F, Op, Then>, static_cast<unsigned>(blocks), kThreads,
+        RIME_CUDA_CHECK(launchKernel(reduceThenKernel<T, F, Op, Then>, static_cast<unsigned>(shape.blocks), shape.threads,
                                      {}, n, identity, f, op, partial, reductionTicket(), then));
     }
     ::rime::core::detail::countLaunch();

@@ -232,6 +232,16 @@ bool dependentLaunch() {
     return on;
 }
 
+int multiprocessors() {
+    static const int count = [] {
+        int device = 0, sms = 0;
+        RIME_CUDA_CHECK(cudaGetDevice(&device));
+        RIME_CUDA_CHECK(cudaDeviceGetAttribute(&sms, cudaDevAttrMultiProcessorCount, device));
+        return sms > 0 ? sms : 1;
+    }();
+    return count;
+}
+
 // ------------------------------------------------------------ ScratchLease ---
 
 ScratchLease::ScratchLease(std::size_t bytes) {
