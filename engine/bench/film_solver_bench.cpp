@@ -6,6 +6,7 @@
 // left (the first frame, with the gas settling, runs before timing).
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <vector>
 
 #include "bench_timing.h"
@@ -132,16 +133,23 @@ void BM_FilmSurfactantSolve(benchmark::State& state, Device d) {
     opt.tolerance = state.range(1) ? fp.solverTolerance : 0.0;
     opt.maxIterations = state.range(1) ? fp.solverMaxIterations : 50;
     KrylovResult last;
+    double seconds = 0.0;
+    int64_t iterations = 0;
     rime::bench::timeIterations(state, d, [&] {
         rime::core::deviceCopy(gamma.data(), d, guess.data(), d, sizeof(double) * g64.size());
-    }, [&] { last = bicgstab(d, a, rhs, gamma, opt); });
+    }, [&] {
+        const auto t0 = std::chrono::steady_clock::now();
+        last = bicgstab(d, a, rhs, gamma, opt);
+        rime::core::deviceSynchronize(d);
+        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        iterations += last.iterations;
+    });
     state.counters["E"] = static_cast<double>(n);
     state.counters["pairs/row"] = static_cast<double>(self.pairCount()) / static_cast<double>(n);
     state.counters["iterations"] = last.iterations;
     state.counters["residual"] = last.residual;
-    state.counters["us/iteration"] = benchmark::Counter(
-        1e-6 * static_cast<double>(last.iterations) * static_cast<double>(state.iterations()),
-        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    // The whole solve's time (its set-up and true residual included) over its iterations.
+    state.counters["us/iteration"] = iterations > 0 ? 1e6 * seconds / static_cast<double>(iterations) : 0.0;
 }
 
 // One iteration each on the CPU: 200k L takes about 40 s per frame on 2 cores (6 substeps of

@@ -48,8 +48,9 @@ struct Vectors {
 // after it warp 0 folds its own table in block order (lane k holds block k's row, then a fixed
 // tree: every block gets the same bits), runs step(&scalars, sums), and every thread reads the
 // scalars back. The stores before the barrier replace remote loads after it (a round trip
-// less on each pass's critical path; every warp storing its own sums to every block instead
-// made the iteration 1.2x slower, session 11). Why warp 0 alone: with every warp folding and
+// less on each pass's critical path; every warp storing its own sums to every block instead,
+// without the block barrier and the first fold, made the solve 1.28x slower (session 11; not
+// profiled: ~1 300 remote stores a block then precede each barrier). Why warp 0 alone: with every warp folding and
 // stepping, those repeated instructions outnumbered the product's (ncu, session 10: ~1 000
 // instructions a warp an iteration, 0.25 issued a cycle).
 template <int kRowLanes, int N, typename Scalars, typename Step>

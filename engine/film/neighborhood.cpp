@@ -12,8 +12,11 @@ namespace {
 
 // How a list is searched. On CUDA a warp per target where the sources are dense (E points among
 // L: hundreds of neighbours each), or where the targets are few (kWarpPerTargetMax); the lists
-// are the same either way. Dense sources: the lanes take 32 consecutive slots of the cells' points
-// laid end to end (forEachNeighborFlatInWarp); sparse ones: the lanes take the cells.
+// are the same either way. A warp's lanes take 32 consecutive slots of the cells' points laid
+// end to end (forEachNeighborFlatInWarp). Session 10 gave the sparser lists (E among E, L among
+// E: ~16 points a cell) a lane per cell instead; the flat walk, reading four rounds ahead, was
+// faster for them too on the H100 (session 11, ncu, a 20k substep: E among E 12.9 -> 7.8 us,
+// L among E 54 -> 34 us; frame 5.70 -> 5.54 ms), so it is the only one.
 struct SearchMode {
     bool warpPerTarget = false, denseSources = false;
 };
@@ -32,7 +35,6 @@ void searchNeighbors(core::Device dev, const spatial::HashGridView grid, SearchM
                   float radius, uint32_t capacity, uint64_t* offsets, uint32_t* padded) {
     if (mode.warpPerTarget) {
         // (Only CUDA runs these kernels: the warp searches are warp-wide calls.)
-        const bool dense = mode.denseSources;
         core::ParallelFor(dev, (n + 1) * core::kWarpLanes, RIME_XPU_LAMBDA(int64_t t) {
             const int64_t i = t / core::kWarpLanes;
             const int lane = static_cast<int>(t % core::kWarpLanes);
@@ -42,8 +44,7 @@ void searchNeighbors(core::Device dev, const spatial::HashGridView grid, SearchM
                 auto put = [&](uint32_t j, uint32_t rank) {
                     if (rank < capacity) row[rank] = j;
                 };
-                c = dense ? spatial::forEachNeighborFlatInWarp(grid, x[i], radius, lane, put)
-                          : spatial::forEachNeighborCellsInWarp(grid, x[i], radius, lane, put);
+                c = spatial::forEachNeighborFlatInWarp(grid, x[i], radius, lane, put);
             }
             if (lane == 0) offsets[i] = c;
         });
@@ -76,14 +77,12 @@ void packPadded(core::Device dev, int64_t n, uint32_t capacity, const uint64_t* 
 void fillNeighbors(core::Device dev, const spatial::HashGridView grid, SearchMode mode, const Vec3f* x, int64_t n,
                    float radius, const uint64_t* offsets, uint32_t* indices) {
     if (mode.warpPerTarget) {
-        const bool dense = mode.denseSources;
         core::ParallelFor(dev, n * core::kWarpLanes, RIME_XPU_LAMBDA(int64_t t) {
             const int64_t i = t / core::kWarpLanes;
             const uint64_t w = offsets[i];
             const int lane = static_cast<int>(t % core::kWarpLanes);
             auto put = [&](uint32_t j, uint32_t rank) { indices[w + rank] = j; };
-            if (dense) spatial::forEachNeighborFlatInWarp(grid, x[i], radius, lane, put);
-            else spatial::forEachNeighborCellsInWarp(grid, x[i], radius, lane, put);
+            spatial::forEachNeighborFlatInWarp(grid, x[i], radius, lane, put);
         });
         return;
     }
@@ -103,12 +102,39 @@ void gatherTotals(core::Device dev, ListEnds ends, int64_t count, uint64_t* tota
     core::ParallelFor(dev, count, RIME_XPU_LAMBDA(int64_t q) { totals[q] = *ends.at[q]; });
 }
 
-struct MaxU64 {
-    RIME_XPU_INLINE uint64_t operator()(uint64_t a, uint64_t b) const { return a > b ? a : b; }
+// Every list's longest row, in one reduction over the lists' counts laid end to end:
+// out[q] = the largest of counts[q][0, n[q]).
+struct ListCounts {
+    const uint64_t* counts[kMaxNeighborQueries] = {};
+    int64_t first[kMaxNeighborQueries + 1] = {};  // list q's counts are elements [first[q], first[q + 1])
 };
 
-void largestCount(core::Device dev, const uint64_t* counts, int64_t n, uint64_t* out) {
-    core::ReduceInto(dev, n, uint64_t(0), RIME_XPU_LAMBDA(int64_t i) { return counts[i]; }, MaxU64{}, out);
+struct Largest {
+    uint64_t of[kMaxNeighborQueries] = {};
+};
+
+struct MaxEach {
+    RIME_XPU_INLINE Largest operator()(const Largest& a, const Largest& b) const {
+        Largest m;
+        for (int q = 0; q < kMaxNeighborQueries; ++q) m.of[q] = a.of[q] > b.of[q] ? a.of[q] : b.of[q];
+        return m;
+    }
+};
+
+void largestCounts(core::Device dev, const ListCounts lists, int64_t count, uint64_t* out) {
+    core::ReduceThen(
+        dev, lists.first[count], Largest{},
+        RIME_XPU_LAMBDA(int64_t e)->Largest {
+            Largest m;
+            int q = 0;
+            while (e >= lists.first[q + 1]) ++q;
+            m.of[q] = lists.counts[q][e - lists.first[q]];
+            return m;
+        },
+        MaxEach{},
+        RIME_XPU_LAMBDA(const Largest& m) {
+            for (int q = 0; q < kMaxNeighborQueries; ++q) out[q] = m.of[q];
+        });
 }
 
 // A single search pass holds at most this many padded entries (uint32 each): 2M L's lists would
@@ -138,6 +164,7 @@ void findNeighbors(std::span<const NeighborQuery> queries) {
     uint32_t capacity[kMaxNeighborQueries] = {};
     core::Buffer<uint64_t> sizes(dev, 2 * kMaxNeighborQueries);  // totals, then largest counts
     ListEnds ends;
+    ListCounts counts;
     for (int64_t q = 0; q < count; ++q) {
         const NeighborQuery& query = queries[q];
         if (!(query.radius > 0.0f)) throw InputError("film neighbourhood: radius must be positive");
@@ -157,7 +184,14 @@ void findNeighbors(std::span<const NeighborQuery> queries) {
         } else {
             searchNeighbors(dev, grid, modes[q], query.targets.data(), n, query.radius, 0, nb.offsets.data(), nullptr);
         }
-        largestCount(dev, nb.offsets.data(), n, sizes.data() + kMaxNeighborQueries + q);
+        counts.counts[q] = nb.offsets.data();
+        counts.first[q + 1] = counts.first[q] + n;
+    }
+    // Every list's longest row (before the scans turn the counts into offsets), then the scans.
+    largestCounts(dev, counts, count, sizes.data() + kMaxNeighborQueries);
+    for (int64_t q = 0; q < count; ++q) {
+        const int64_t n = queries[q].targets.size();
+        Neighborhood& nb = *queries[q].out;
         core::ExclusiveScanOnDevice(dev, nb.offsets.data(), nb.offsets.data(), n + 1);
         ends.at[q] = nb.offsets.data() + n;
     }

@@ -236,53 +236,6 @@ RIME_XPU_INLINE uint32_t forEachNeighborFlatInWarp(const HashGridView& g, const 
 #endif
 }
 
-// forEachNeighborInWarp for sparse points (a few per cell): the lanes take the cells, 32 at a
-// time in forEachNeighbor's order, each walking its own cell; a warp scan of the lanes' counts
-// places each hit. f(j, rank) as there, and the same ranks. Why: with the 27 cells of a search
-// holding ~2 points each, walking the cells one after another is the latency chain.
-template <typename F>
-RIME_XPU_INLINE uint32_t forEachNeighborCellsInWarp(const HashGridView& g, const Vec3f& p, float radius, int lane,
-                                                    F&& f) {
-#if !defined(__CUDA_ARCH__)
-    (void)g, (void)p, (void)radius, (void)lane, (void)f;
-    return 0;
-#else
-    const float r2 = radius * radius;
-    const int reach = static_cast<int>(ceilf(radius * g.invCellSize));
-    const int side = 2 * reach + 1, cells = side * side * side;
-    const Vec3i c = g.cellOf(p);
-    uint32_t hits = 0;
-    for (int first = 0; first < cells; first += 32) {
-        const int k = first + lane;  // this lane's cell: dx fastest, then dy, then dz
-        uint32_t begin = 0, end = 0, mine = 0;
-        Vec3i cell{};
-        if (k < cells) {
-            cell = Vec3i{c.x + k % side - reach, c.y + (k / side) % side - reach, c.z + k / (side * side) - reach};
-            const uint32_t b = g.bucketOf(cell);
-            begin = g.bucketStart[b];
-            end = g.bucketEnd[b];
-            for (uint32_t s = begin; s < end; ++s) {
-                const Vec3f q = g.sortedPositions[s];
-                const Vec3f d = q - p;
-                const float d2 = d.x * d.x + d.y * d.y + d.z * d.z;
-                if (!(d2 > r2) && g.cellOf(q) == cell) ++mine;
-            }
-        }
-        const uint32_t before = detail::warpInclusiveScan(mine, lane);  // inclusive; the rank is exclusive
-        const uint32_t total = __shfl_sync(0xFFFFFFFFu, before, 31);
-        uint32_t rank = hits + before - mine;
-        for (uint32_t s = begin; s < end && mine > 0; ++s) {
-            const Vec3f q = g.sortedPositions[s];
-            const Vec3f d = q - p;
-            const float d2 = d.x * d.x + d.y * d.y + d.z * d.z;
-            if (!(d2 > r2) && g.cellOf(q) == cell) f(g.sortedIndex[s], rank++);
-        }
-        hits += total;
-    }
-    return hits;
-#endif
-}
-
 // Neighbour lists in compressed-row form: the neighbours of point i are
 // indices[offsets[i] .. offsets[i+1]), in gather order.
 struct NeighborLists {
