@@ -19,5 +19,15 @@
 #define RIME_DEVICE_CODE 1
 #endif
 
+// A loop unrolled n times by nvcc, so that several iterations' loads are in flight at once
+// (latency-bound neighbour loops); nothing for the host compiler. The iterations' order, and
+// so the bits of a sum, are the loop's.
+#define RIME_PRAGMA_TEXT(x) #x
+#if defined(__CUDA_ARCH__)  // the device pass only: the host compiler warns of the pragma
+#define RIME_UNROLL(n) _Pragma(RIME_PRAGMA_TEXT(unroll n))
+#else
+#define RIME_UNROLL(n)
+#endif
+
 // A by-value capturing lambda that can run on either device.
 #define RIME_XPU_LAMBDA [=] RIME_XPU

@@ -118,7 +118,9 @@ void updateLScalars(core::Device d, ParticleSet& l, const ParticleSet& e, const 
         d, l.size(), 0.0,
         RIME_XPU_LAMBDA(int64_t i)->double {
             double sw = 0.0, se = 0.0, sd = 0.0;
-            for (uint64_t k = nb.begin(i); k < nb.end(i); ++k) {
+            const uint64_t end = nb.end(i);
+            RIME_UNROLL(4)  // a thread per L point on CUDA
+            for (uint64_t k = nb.begin(i); k < end; ++k) {
                 const uint32_t j = nb.indices[k];
                 const double w = QuinticKernel::w3(length(xl[i] - xe[j]), h);
                 sw += w;

@@ -66,6 +66,7 @@ RIME_XPU_INLINE QuadricMoments quadricMoments(const core::Vec3f& x0, const core:
                                               uint64_t begin, uint64_t end, float h, int lane = 0, int lanes = 1) {
     QuadricMoments m;
     const double ih = 1.0 / h;
+    RIME_UNROLL(2)
     for (uint64_t k = begin + static_cast<uint64_t>(lane); k < end; k += static_cast<uint64_t>(lanes)) {
         const core::Vec3f d = points[list[k]] - x0;
         const double w = QuinticKernel::shape(length(d) / h);

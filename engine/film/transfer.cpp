@@ -23,6 +23,7 @@ void transferWeightSums(core::Device d, core::Span<const Vec3f> lPositions,
     float* s = sums.data();
     core::GroupRows(d, lPositions.size(), kLRowLanes, RIME_XPU_LAMBDA(int64_t p, int lane, int lanes) {
         float sum = 0.0f;
+        RIME_UNROLL(4)
         for (uint64_t k = nb.begin(p) + static_cast<uint64_t>(lane); k < nb.end(p); k += static_cast<uint64_t>(lanes))
             sum += QuinticKernel::w3(length(xl[p] - xe[nb.indices[k]]), h);
         sum = core::WarpSum(sum, lanes);
@@ -188,6 +189,7 @@ void gatherApic(core::Device d, const ParticleSet& e, ParticleSet& l, const Neig
         // every lanes-th neighbour (core::GroupRows), core::WarpSum adds the lanes.
         GatherMoments m;
         const double ih = 1.0 / h;
+        RIME_UNROLL(4)
         for (uint64_t k = nb.begin(p) + static_cast<uint64_t>(lane); k < nb.end(p); k += static_cast<uint64_t>(lanes)) {
             const uint32_t j = nb.indices[k];
             const Vec3f dx = xe[j] - xl[p];

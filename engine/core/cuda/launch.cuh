@@ -241,8 +241,13 @@ __global__ void rowFoldKernel(int64_t n, const uint64_t* offsets, T identity, Te
     const int lane = static_cast<int>(threadIdx.x) % kRowLanes;
     const int64_t row = (static_cast<int64_t>(blockIdx.x) * blockDim.x + threadIdx.x) / kRowLanes;
     T acc = identity;
-    if (row < n)
-        for (uint64_t k = offsets[row] + lane; k < offsets[row + 1]; k += kRowLanes) acc = op(acc, term(row, k));
+    if (row < n) {
+        const uint64_t end = offsets[row + 1];
+        // Unrolled so that several terms' loads are in flight at once (a row of E among L is
+        // ~800 terms, 25 a lane); the fold order, and so the bits, are the loop's.
+#pragma unroll 4
+        for (uint64_t k = offsets[row] + lane; k < end; k += kRowLanes) acc = op(acc, term(row, k));
+    }
     if constexpr (sizeof(T) % sizeof(int) == 0) {
         // Every lane of the warp shares `row`, so all 32 reach the shuffles.
         for (int offset = kRowLanes / 2; offset > 0; offset /= 2) acc = op(acc, shuffleDown(acc, offset));
@@ -375,7 +380,9 @@ __global__ void rowFoldReduceThenKernel(int64_t n, const uint64_t* offsets, T id
     // `row` is the same for every lane of a warp, so all 32 reach the shuffles.
     for (int64_t row = static_cast<int64_t>(blockIdx.x) * kWarps + warp; row < n; row += rowStride) {
         T acc = identity;
-        for (uint64_t k = offsets[row] + lane; k < offsets[row + 1]; k += kRowLanes) acc = op(acc, term(row, k));
+        const uint64_t end = offsets[row + 1];
+#pragma unroll 4  // as rowFoldKernel's
+        for (uint64_t k = offsets[row] + lane; k < end; k += kRowLanes) acc = op(acc, term(row, k));
         for (int offset = kRowLanes / 2; offset > 0; offset /= 2) acc = op(acc, shuffleDown(acc, offset));
         if (lane == 0) mine = uop(mine, finish(row, acc));
     }
