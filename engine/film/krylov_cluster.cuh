@@ -9,15 +9,15 @@
 // (krylov.cpp's ClusterSteps, made of the launched passes' functions).
 //
 // Block b owns rows [b R, (b + 1) R) (R a power of two, at most kMaxRowsPerBlock) and keeps its
-// slices of the iteration's vectors (r, p, v, s, t, x) in its shared memory: a product gathers
-// column j from block j / R's shared memory (distributed shared memory) instead of L2, whose
-// round trips were 44% of the stalls. Each row gets a group of 1 024 / R lanes (at most 32), so
-// every row of a block runs at once. Each block copies its rows of the matrix into shared memory
-// once, as equal-length slots per thread. Warp 0 of every block folds the block partials in the same fixed
-// order, so every block derives the same alpha, omega, beta and stop decision. The barrier
-// (arrive.release / wait.acquire) orders each pass's shared-memory writes before the next
-// pass's reads. Measured (H100, session 10, the 20k bench, three passes an iteration then):
-// 7.50 ms a frame against 8.23 ms with the grid kernel, in the same call.
+// slices of the iteration's vectors (r, p, v, s, t, x) in its shared memory; before each product
+// it reads the columns its rows reference from their owners' slices (distributed shared memory)
+// into a local window, instead of L2, whose round trips were 44% of session 9's stalls. Each row
+// gets a group of 1 024 / R lanes (at most 32), so every row of a block runs at once. Each block
+// copies its rows of the matrix into shared memory once, as equal-length slots per thread. Warp
+// 0 of every block folds the block partials in the same fixed order, so every block derives the
+// same alpha, omega, beta and stop decision. The barrier (arrive.release / wait.acquire) orders
+// each pass's shared-memory writes before the next pass's reads. Measured: the bicgstabKernel
+// comment below, and docs/film-dynamics.md (*Fused BiCGSTAB*, *On the H100, session 11*).
 #pragma once
 
 #include <cooperative_groups.h>

@@ -340,7 +340,8 @@ __global__ void reduceThenKernel(int64_t n, T identity, F f, Op op, T* partial, 
 // reduce() with the total handed to then() on the device and no wait: the host goes on
 // queueing work that reads what then() stored (a Krylov solve's scalars). The scratch
 // partials stay valid because every later lease's kernels run after this one on the one
-// (legacy default) stream.
+// (legacy default) stream (a programmatic launch may start early, but touches no memory before
+// this grid has ended: awaitPredecessor).
 template <typename T, typename F, typename Op, typename Then>
 void reduceThen(int64_t n, T identity, F f, Op op, Then then) {
     static_assert(std::is_trivially_copyable_v<T>, "reduceThen passes T by value");
