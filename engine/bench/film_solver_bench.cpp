@@ -110,13 +110,9 @@ void BM_FilmSurfactantSolve(benchmark::State& state, Device d) {
     rime::spatial::HashGrid grid(d);
     grid.build(e.span<Attr::Position>(), h);
     const Neighborhood self = findNeighbors(grid, e.span<Attr::Position>(), h);
-    SurfactantParams sp;
-    sp.dt = solver.lastSubstep();
-    sp.gasConstant = fp.gasConstant;
-    sp.marangoniScale = fp.marangoniScale;
-    sp.density = fp.density;
     const SurfactantSystem system(d, selfContext(e, self), solver.concentration().span(),
-                                  e.span<Attr::Thickness>(), e.span<Attr::Temperature>(), sp);
+                                  e.span<Attr::Thickness>(), e.span<Attr::Temperature>(),
+                                  SurfactantParams::of(fp, solver.lastSubstep()));
     const int64_t n = e.size();
     rime::core::Buffer<rime::core::Vec3f> force(d, n);
     force.zero();

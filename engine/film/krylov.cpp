@@ -76,6 +76,28 @@ struct BiCgStabScalars {
 // every check is free.
 constexpr int kStopCheckInterval = 4;
 
+// The scalars of a new solve from b . b and r . r of its initial residual: ||b||, rho = r . r
+// (r0 = r) and the stop codes.
+RIME_XPU_INLINE BiCgStabScalars initialScalars(double bb, double rr, double tolerance) {
+    BiCgStabScalars s{};
+    s.tolerance = tolerance;
+    s.bnorm = sqrt(bb);
+    if (s.bnorm == 0.0) {
+        s.stop = 3;  // x = 0 solves it (the host zeroes x)
+    } else {
+        s.residual = sqrt(rr) / s.bnorm;
+        s.initialResidual = s.residual;
+        s.rho = rr;  // r0 . r with r0 = r
+        if (!(s.residual > s.tolerance)) s.stop = 4;  // the guess already meets it
+    }
+    return s;
+}
+
+// ||b - A x|| / ||b|| from r . r of that residual.
+RIME_XPU_INLINE void setTrueResidual(BiCgStabScalars* sc, double rr) {
+    sc->trueResidual = sc->bnorm > 0.0 ? sqrt(rr) / sc->bnorm : 0.0;
+}
+
 // alpha = rho / (r0 . v), with breakdown (or non-finite) checks.
 RIME_XPU_INLINE void setAlpha(BiCgStabScalars* sc, double r0v) {
     if (sc->stop) return;
@@ -202,41 +224,21 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
     const double* pHat = pDir.data();
     const double* sHat = sDir.data();
     const double* b = bBuf.data();
-    // The set-up on the device too (no wait): ||b||, r = b - A x, r0 = p = r, rho = r0 . r.
+    // The set-up on the device too (no wait): r = b - A x, r0 = p = r, and the scalars from
+    // b . b and r . r (b = 0: every update below is skipped and finishSolve zeroes x).
     core::Buffer<BiCgStabScalars> scalars(d, 1);
     BiCgStabScalars* sc = scalars.data();
     const double tolerance = opt.tolerance;
-    core::ParallelFor(d, 1, RIME_XPU_LAMBDA(int64_t) {
-        *sc = BiCgStabScalars{};
-        sc->tolerance = tolerance;
-    });
-    core::ReduceThen(
-        d, n, 0.0, RIME_XPU_LAMBDA(int64_t i) { return b[i] * b[i]; },
-        SumD{},
-        RIME_XPU_LAMBDA(double bb) {
-            sc->bnorm = sqrt(bb);
-            if (sc->bnorm == 0.0) sc->stop = 3;  // x = 0 solves it
-        });
-    core::ParallelFor(d, n, RIME_XPU_LAMBDA(int64_t i) {
-        if (sc->stop == 3) x[i] = 0.0;
-    });
     A.apply(xBuf, tBuf);
     core::ReduceThen(
-        d, n, 0.0,
+        d, n, DotPair{},
         RIME_XPU_LAMBDA(int64_t i) {
             r[i] = b[i] - t[i];
             r0[i] = r[i];
             p[i] = r[i];
-            return r[i] * r[i];
+            return DotPair{b[i] * b[i], r[i] * r[i]};
         },
-        SumD{},
-        RIME_XPU_LAMBDA(double rr) {
-            if (sc->stop) return;
-            sc->residual = sqrt(rr) / sc->bnorm;
-            sc->initialResidual = sc->residual;
-            sc->rho = rr;  // r0 . r with r0 = r
-            if (!(sc->residual > sc->tolerance)) sc->stop = 4;  // the guess already meets it
-        });
+        SumPair{}, RIME_XPU_LAMBDA(DotPair bbrr) { *sc = initialScalars(bbrr.first, bbrr.second, tolerance); });
     StopPolling polling(d, opt);
     for (int it = 0; it < opt.maxIterations; ++it) {
         if (M) M->apply(pBuf, pHatBuf);
@@ -268,8 +270,7 @@ KrylovResult bicgstab(core::Device d, const LinearOperator& A, const core::Buffe
             const double ri = b[i] - t[i];
             return ri * ri;
         },
-        SumD{},
-        RIME_XPU_LAMBDA(double rr) { sc->trueResidual = sc->bnorm > 0.0 ? sqrt(rr) / sc->bnorm : 0.0; });
+        SumD{}, RIME_XPU_LAMBDA(double rr) { setTrueResidual(sc, rr); });
     return finishSolve(d, scalars, xBuf, opt);
 }
 
@@ -279,28 +280,6 @@ namespace {
 // a product's rows, what the iteration derives from each row, and the dot products of the
 // result, folded as Reduce folds them (so on the CPU the bits of a product followed by a
 // ReduceThen).
-
-// The scalars of a new solve from b . b and r . r of its initial residual: ||b||, rho = r . r
-// (r0 = r) and the stop codes.
-RIME_XPU_INLINE BiCgStabScalars initialScalars(double bb, double rr, double tolerance) {
-    BiCgStabScalars s{};
-    s.tolerance = tolerance;
-    s.bnorm = sqrt(bb);
-    if (s.bnorm == 0.0) {
-        s.stop = 3;  // x = 0 solves it (the host zeroes x)
-    } else {
-        s.residual = sqrt(rr) / s.bnorm;
-        s.initialResidual = s.residual;
-        s.rho = rr;  // r0 . r with r0 = r
-        if (!(s.residual > s.tolerance)) s.stop = 4;  // the guess already meets it
-    }
-    return s;
-}
-
-// ||b - A x|| / ||b|| from r . r of that residual.
-RIME_XPU_INLINE void setTrueResidual(BiCgStabScalars* sc, double rr) {
-    sc->trueResidual = sc->bnorm > 0.0 ? sqrt(rr) / sc->bnorm : 0.0;
-}
 
 // r = r0 = b - A x, p = r, v = 0; the scalars reset with ||b||, rho = r . r and the stop codes.
 void fusedSetUp(core::Device d, int64_t n, SparseMatrixView A, const double* b, const double* x, double* r, double* r0,

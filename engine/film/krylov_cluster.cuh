@@ -47,12 +47,12 @@ struct Vectors {
 // into row `rank` of block b's `table` (distributed shared memory) before the cluster barrier;
 // after it warp 0 folds its own table in block order (lane k holds block k's row, then a fixed
 // tree: every block gets the same bits), runs step(&scalars, sums), and every thread reads the
-// scalars back. The stores before the barrier replace remote loads after it (a round trip
-// less on each pass's critical path; every warp storing its own sums to every block instead,
-// without the block barrier and the first fold, made the solve 1.28x slower (session 11; not
-// profiled: ~1 300 remote stores a block then precede each barrier). Why warp 0 alone: with every warp folding and
-// stepping, those repeated instructions outnumbered the product's (ncu, session 10: ~1 000
-// instructions a warp an iteration, 0.25 issued a cycle).
+// scalars back. The stores before the barrier replace remote loads after it: a round trip less
+// on each pass's critical path. (Every warp storing its own sums to every block instead, without
+// the block barrier and the first fold, made the solve 1.28x slower, session 11; not profiled:
+// ~1 300 remote stores a block then precede each barrier.) Why warp 0 alone: with every warp
+// folding and stepping, those repeated instructions outnumbered the product's (ncu, session 10:
+// ~1 000 instructions a warp an iteration, 0.25 issued a cycle).
 template <int kRowLanes, int N, typename Scalars, typename Step>
 __device__ inline void passReduction(cooperative_groups::cluster_group& cluster, double (&values)[N],
                                      double* warpSums, double (*table)[N], Scalars* shared, Scalars& sc,
@@ -140,7 +140,7 @@ __global__ void __launch_bounds__(kThreads, 1)
     __shared__ double warpSums[4 * kWarps];
     __shared__ double table1[kMaxBlocks][2];  // every block's pass-1 sums (and the true residual's)
     __shared__ double table2[kMaxBlocks][4];  // every block's pass-2 sums (and the set-up's)
-    __shared__ Scalars shared;       // warp 0's scalars after each pass, for every thread
+    __shared__ Scalars shared;                // warp 0's scalars after each pass, for every thread
     __shared__ unsigned longest, windowBegin, windowEnd;  // the block's longest row, its columns' range
     const int64_t n = A.rows;
     const int rowsPerBlock = 1 << rowShift;
@@ -195,9 +195,10 @@ __global__ void __launch_bounds__(kThreads, 1)
         slotColumns[at] = k < kEnd ? static_cast<uint16_t>(A.columns[k] - lo) : self;
     }
     const uint64_t tailBegin = kBegin + groupLane + static_cast<uint64_t>(slots) * kRowLanes;
-    // The product of row i with the window's vector (after a block barrier: every thread's
-    // part of the window written).
-    auto product = [&]() {
+    // The product of row i with the vector whose column j is value(j): the block's window of it
+    // first (every thread its share, then a block barrier), then the row's slots.
+    auto product = [&](auto value) {
+        for (unsigned j = lo + threadIdx.x; j < hi; j += kThreads) window[j - lo] = value(j);
         __syncthreads();
         double acc = 0.0;
 #pragma unroll 4  // several entries' loads in flight before the first use
@@ -213,8 +214,7 @@ __global__ void __launch_bounds__(kThreads, 1)
     Scalars sc{};
     // 0. The set-up: r = r0 = b - A x, kept as s with t = 0 (pass 1's r = s - omega t is then
     //    r), p = r, v = 0; b . b and r . r.
-    for (unsigned j = lo + threadIdx.x; j < hi; j += kThreads) window[j - lo] = vec.x[j];
-    const double ax = product();
+    const double ax = product([&](unsigned j) { return vec.x[j]; });
     double r0i = 0.0;
     {
         double sums0[4] = {0.0, 0.0, 0.0, 0.0};
@@ -241,12 +241,11 @@ __global__ void __launch_bounds__(kThreads, 1)
         const double beta = sc.beta, omega = sc.omega;
         // 1. pNew = r + beta (p - omega v), r = s - omega t, over the window; vNew = A pNew;
         //    r0 . vNew, and r . r for the last iteration's stop test.
-        for (unsigned j = lo + threadIdx.x; j < hi; j += kThreads) {
+        const double av = product([&](unsigned j) {
             const Slices* o = owner(j);
             const unsigned c = j & rowMask;
-            window[j - lo] = (o->s[c] - omega * o->t[c]) + beta * (o->p[cur][c] - omega * o->v[cur][c]);
-        }
-        const double av = product();
+            return (o->s[c] - omega * o->t[c]) + beta * (o->p[cur][c] - omega * o->v[cur][c]);
+        });
         double sums1[2] = {0.0, 0.0};
         if (leader) {
             const double ri = mine.s[local] - omega * mine.t[local];
@@ -264,12 +263,11 @@ __global__ void __launch_bounds__(kThreads, 1)
         const double alpha = sc.alpha;
         // 2. s = r - alpha vNew over the window (every block's r and vNew were stored before the
         //    barrier above), t = A s; t . t, t . s, s . r0 and t . r0.
-        for (unsigned j = lo + threadIdx.x; j < hi; j += kThreads) {
+        const double as = product([&](unsigned j) {
             const Slices* o = owner(j);
             const unsigned c = j & rowMask;
-            window[j - lo] = o->r[c] - alpha * o->v[1 - cur][c];
-        }
-        const double as = product();
+            return o->r[c] - alpha * o->v[1 - cur][c];
+        });
         double sums2[4] = {0.0, 0.0, 0.0, 0.0};
         double si = 0.0;
         if (leader) {
@@ -293,8 +291,7 @@ __global__ void __launch_bounds__(kThreads, 1)
     // 4. The true residual ||b - A x|| / ||b|| of the result, after a barrier: every block's x
     //    stored, and every block done with table1 (the loop may have left at its pass 1).
     cluster.sync();
-    for (unsigned j = lo + threadIdx.x; j < hi; j += kThreads) window[j - lo] = owner(j)->x[j & rowMask];
-    const double axEnd = product();
+    const double axEnd = product([&](unsigned j) { return owner(j)->x[j & rowMask]; });
     double sums3[2] = {0.0, 0.0};
     if (leader) {
         const double ri = bi - (diagonal * mine.x[local] + axEnd);
@@ -351,7 +348,6 @@ bool launchWith(const SparseMatrixView& A, const Vectors& vec, Scalars* sc, int 
         (void)cudaGetLastError();  // clear it: the caller falls back to the launched passes
         return false;
     }
-    core::detail::countLaunch();
     return true;
 }
 

@@ -176,14 +176,10 @@ void findNeighbors(std::span<const NeighborQuery> queries) {
         nb.radius = query.radius;
         nb.offsets = core::Buffer<uint64_t>(dev, n + 1);
         modes[q] = modeFor(dev, grid, n);
-        if (capacity[q] > 0) {
-            if (nb.padded.device() != dev || nb.padded.size() < n * capacity[q])
-                nb.padded = core::Buffer<uint32_t>(dev, n * capacity[q] + n * capacity[q] / 4);
-            searchNeighbors(dev, grid, modes[q], query.targets.data(), n, query.radius, capacity[q], nb.offsets.data(),
-                            nb.padded.data());
-        } else {
-            searchNeighbors(dev, grid, modes[q], query.targets.data(), n, query.radius, 0, nb.offsets.data(), nullptr);
-        }
+        if (capacity[q] > 0 && (nb.padded.device() != dev || nb.padded.size() < n * capacity[q]))
+            nb.padded = core::Buffer<uint32_t>(dev, n * capacity[q] + n * capacity[q] / 4);
+        searchNeighbors(dev, grid, modes[q], query.targets.data(), n, query.radius, capacity[q], nb.offsets.data(),
+                        capacity[q] > 0 ? nb.padded.data() : nullptr);
         counts.counts[q] = nb.offsets.data();
         counts.first[q + 1] = counts.first[q] + n;
     }

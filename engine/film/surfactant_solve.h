@@ -36,6 +36,16 @@ struct SurfactantParams {
     double density = 1000.0;           // kg/m^3, rho
     SurfactantLaplacian laplacian = SurfactantLaplacian::Pair;
     double kappa() const { return dt * 2.0 * gasConstant * marangoniScale / density; }
+    // The film's, for a substep of dt.
+    static SurfactantParams of(const FilmParams& p, double dt) {
+        SurfactantParams s;
+        s.dt = dt;
+        s.gasConstant = p.gasConstant;
+        s.marangoniScale = p.marangoniScale;
+        s.density = p.density;
+        s.laplacian = p.surfactantLaplacian;
+        return s;
+    }
 };
 
 class SurfactantSystem : public LinearOperator {

@@ -85,12 +85,7 @@ KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const Tang
     core::Buffer<Vec3f> uStar(d, n), force(d, n);
     tangential_kernels::dragAndForce(d, c, f.velocity.data(), f.thickness.data(), p, dt, uStar.data(),
                                      force.data());
-    SurfactantParams sp;
-    sp.dt = dt;
-    sp.gasConstant = p.gasConstant;
-    sp.marangoniScale = p.marangoniScale;
-    sp.density = p.density;
-    sp.laplacian = p.surfactantLaplacian;
+    const SurfactantParams sp = SurfactantParams::of(p, dt);
     const SurfactantSystem system(d, c, f.gammaStar, f.thickness, f.temperature, sp);
     const core::Buffer<double> rhs = system.rhs(uStar.span(), force.span());
     gamma.resize(n);

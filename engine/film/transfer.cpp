@@ -209,8 +209,7 @@ void gatherApic(core::Device d, const ParticleSet& e, ParticleSet& l, const Neig
         }
         m = core::WarpSum(m, lanes);
         if (lane != 0) return;
-        const double sw = m.sw, su = m.su, ss = m.ss, suu = m.suu, sus = m.sus, sss = m.sss;
-        const Vec3d sv = m.sv, svu = m.svu, svs = m.svs;
+        const double sw = m.sw;
         if (!(sw > 0.0)) {
             vl[p] = cx[p] = cy[p] = cz[p] = Vec3f{};
             return;
@@ -219,10 +218,10 @@ void gatherApic(core::Device d, const ParticleSet& e, ParticleSet& l, const Neig
         // the weighted centroid: B and D centred, G = B D^-1. Centring makes
         // the gather exact for affine fields on irregular E neighbourhoods,
         // where sum w (x_e - x_p) != 0 (APIC's B-spline identity does not hold).
-        const double ub = su / sw, sb = ss / sw;
-        const Vec3d vb = sv / sw;
-        const double D00 = suu / sw - ub * ub, D01 = sus / sw - ub * sb, D11 = sss / sw - sb * sb;
-        const Vec3d B0 = svu / sw - vb * ub, B1 = svs / sw - vb * sb;
+        const double ub = m.su / sw, sb = m.ss / sw;
+        const Vec3d vb = m.sv / sw;
+        const double D00 = m.suu / sw - ub * ub, D01 = m.sus / sw - ub * sb, D11 = m.sss / sw - sb * sb;
+        const Vec3d B0 = m.svu / sw - vb * ub, B1 = m.svs / sw - vb * sb;
         const double det = D00 * D11 - D01 * D01;
         Vec3d g0{}, g1{};  // per unit of h
         if (det > 1e-8 * (D00 + D11) * (D00 + D11)) {

@@ -64,7 +64,7 @@ struct LaunchExtras {
 };
 
 // kernel<<<grid, block>>>(args...) on the legacy default stream, with programmatic
-// serialisation (above) unless turned off.
+// serialisation (above) unless turned off; a launch that succeeds is counted (cudaTraffic).
 template <typename... Params, typename... Args>
 cudaError_t launchKernel(void (*kernel)(Params...), dim3 grid, dim3 block, LaunchExtras extras, Args&&... args) {
     cudaLaunchAttribute attributes[2];
@@ -83,7 +83,9 @@ cudaError_t launchKernel(void (*kernel)(Params...), dim3 grid, dim3 block, Launc
     config.stream = nullptr;
     config.attrs = attributes;
     config.numAttrs = count;
-    return cudaLaunchKernelEx(&config, kernel, std::forward<Args>(args)...);
+    const cudaError_t e = cudaLaunchKernelEx(&config, kernel, std::forward<Args>(args)...);
+    if (e == cudaSuccess) ::rime::core::detail::countLaunch();
+    return e;
 }
 
 // Grid-stride so that any n fits in the grid limit; for the usual sizes each
@@ -120,7 +122,6 @@ template <typename F>
 void launch(int64_t n, F f) {
     const int threads = blockSizeFor(n);
     RIME_CUDA_CHECK(launchKernel(forKernel<F>, gridFor((n + threads - 1) / threads), threads, {}, n, f));
-    ::rime::core::detail::countLaunch();
     RIME_CUDA_DEBUG_SYNC();
 }
 
@@ -197,7 +198,6 @@ void launchPartials(int64_t n, ReduceShape shape, T identity, F f, Op op, T* par
     if (shape.blocks == 0) return;
     RIME_CUDA_CHECK(launchKernel(reduceKernel<T, F, Op>, static_cast<unsigned>(shape.blocks), shape.threads, {}, n,
                                  identity, f, op, partial));
-    ::rime::core::detail::countLaunch();
 }
 
 template <typename T, typename F, typename Op>
@@ -271,7 +271,6 @@ void rowFold(int64_t n, const uint64_t* offsets, T identity, Term term, Op op, F
     const int64_t threads = n * kRowLanes;
     RIME_CUDA_CHECK(launchKernel(rowFoldKernel<T, Term, Op, Finish>, gridFor((threads + kThreads - 1) / kThreads),
                                  kThreads, {}, n, offsets, identity, term, op, finish));
-    ::rime::core::detail::countLaunch();
     RIME_CUDA_DEBUG_SYNC();
 }
 
@@ -354,7 +353,6 @@ void reduceThen(int64_t n, T identity, F f, Op op, Then then) {
         RIME_CUDA_CHECK(launchKernel(reduceThenKernel<T, F, Op, Then>, static_cast<unsigned>(shape.blocks), shape.threads,
                                      {}, n, identity, f, op, partial, reductionTicket(), then));
     }
-    ::rime::core::detail::countLaunch();
     RIME_CUDA_DEBUG_SYNC();
 }
 
@@ -414,7 +412,6 @@ void rowFoldReduceThen(int64_t n, const uint64_t* offsets, T identity, Term term
                                      static_cast<unsigned>(blocks), kThreads, {}, n, offsets, identity, term,
                                      op, finish, uIdentity, uop, partial, reductionTicket(), then));
     }
-    ::rime::core::detail::countLaunch();
     RIME_CUDA_DEBUG_SYNC();
 }
 

@@ -172,12 +172,9 @@ T blockedExclusiveScan(const T* in, T* out, int64_t n) {
     T* total = at<T>(scratch, totalAt);
     const unsigned grid = static_cast<unsigned>(slices);
     RIME_CUDA_CHECK(launchKernel(sliceSumKernel<T>, grid, kStageThreads, {}, in, n, sums));
-    ::rime::core::detail::countLaunch();
     RIME_CUDA_CHECK(launchKernel(scanSliceSumsKernel<T>, 1, kStageThreads, {}, sums, slices, total));
-    ::rime::core::detail::countLaunch();
     RIME_CUDA_CHECK(launchKernel(sliceScanKernel<T>, grid, kStageThreads, {}, in, out, n,
                                  static_cast<const T*>(sums)));
-    ::rime::core::detail::countLaunch();
     T host = T(0);
     ::rime::core::detail::countHostWait();
     RIME_CUDA_CHECK(cudaMemcpy(&host, total, sizeof(T), cudaMemcpyDeviceToHost));
