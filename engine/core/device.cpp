@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "concurrent.h"
 #include "device.h"
 #include "error.h"
 #include "memory.h"
@@ -41,6 +42,14 @@ cudaMemcpyKind copyKind(Device dst, Device src) {
 #endif
 
 constexpr std::size_t kHostAlignment = 64;  // a cache line; enough for AVX-512
+
+#if defined(RIME_HAS_CUDA)
+// The stream-ordered pool's stream: the legacy default stream outside concurrently's branches.
+cudaStream_t currentCudaStream() {
+    const cudaStream_t s = detail::currentStream();
+    return s ? s : cudaStreamLegacy;
+}
+#endif
 
 }  // namespace
 
@@ -145,8 +154,9 @@ void* deviceAllocate(Device d, std::size_t bytes) {
 #if defined(RIME_HAS_CUDA)
     // Stream-ordered allocation from the device's pool, which keeps what is freed: the solvers
     // make and drop scratch buffers every substep, and cudaMalloc costs tens of microseconds
-    // while cudaFree waits for the whole device. All work runs on the legacy default stream, so
-    // the stream order is the program order.
+    // while cudaFree waits for the whole device. Allocated and freed on the current stream
+    // (the legacy default one outside core::concurrently's branches), so that a branch's
+    // scratch is ordered with the branch's kernels; the pool orders reuse across streams.
     static const bool poolKept = [] {
         int device = 0;
         cudaMemPool_t pool{};
@@ -159,7 +169,7 @@ void* deviceAllocate(Device d, std::size_t bytes) {
     }();
     (void)poolKept;
     void* p = nullptr;
-    RIME_CUDA_CALL(cudaMallocAsync(&p, bytes, cudaStreamLegacy));
+    RIME_CUDA_CALL(cudaMallocAsync(&p, bytes, currentCudaStream()));
     return p;
 #else
     return nullptr;
@@ -173,7 +183,7 @@ void deviceDeallocate(Device d, void* ptr) noexcept {
         return;
     }
 #if defined(RIME_HAS_CUDA)
-    cudaFreeAsync(ptr, cudaStreamLegacy);
+    cudaFreeAsync(ptr, currentCudaStream());
 #endif
 }
 
@@ -198,7 +208,15 @@ void deviceCopy(void* dst, Device dstDevice, const void* src, Device srcDevice,
     }
 #if defined(RIME_HAS_CUDA)
     if (dstDevice == Device::Cpu) detail::countHostWait();
-    RIME_CUDA_CALL(cudaMemcpy(dst, src, bytes, copyKind(dstDevice, srcDevice)));
+    const cudaStream_t stream = detail::currentStream();
+    if (!stream) {
+        RIME_CUDA_CALL(cudaMemcpy(dst, src, bytes, copyKind(dstDevice, srcDevice)));
+        return;
+    }
+    // Inside a branch (concurrent.h): the branch's stream, waited for alone, as cudaMemcpy would
+    // wait (device to device it does not).
+    RIME_CUDA_CALL(cudaMemcpyAsync(dst, src, bytes, copyKind(dstDevice, srcDevice), stream));
+    if (dstDevice == Device::Cpu || srcDevice == Device::Cpu) RIME_CUDA_CALL(cudaStreamSynchronize(stream));
 #else
     requireDevice(Device::Cuda);
 #endif
@@ -211,7 +229,7 @@ void deviceZero(Device d, void* ptr, std::size_t bytes) {
         return;
     }
 #if defined(RIME_HAS_CUDA)
-    RIME_CUDA_CALL(cudaMemset(ptr, 0, bytes));
+    RIME_CUDA_CALL(cudaMemsetAsync(ptr, 0, bytes, detail::currentStream()));
 #else
     requireDevice(d);
 #endif

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <vector>
 
+#include "core/concurrent.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/parallel.h"
@@ -690,30 +691,45 @@ void FilmSolver::updateSurface() {
     const float h = static_cast<float>(mH);
     // The three lists depend on the positions alone: searched together, they cost one wait for
     // their sizes instead of three.
-    mEGrid.build(mE.span<Attr::Position>(), h);
-    mLGrid.build(mL.span<Attr::Position>(), h);
+    core::concurrently(d, {[&] { mEGrid.build(mE.span<Attr::Position>(), h); },
+                           [&] { mLGrid.build(mL.span<Attr::Position>(), h); }});
     const NeighborQuery lists[] = {{&mEGrid, mE.span<Attr::Position>(), h, &mESelf},
                                    {&mEGrid, mL.span<Attr::Position>(), h, &mLToE},
                                    {&mLGrid, mE.span<Attr::Position>(), h, &mEToL}};
     findNeighbors(lists);
     mPhases.mark("neighbour lists");
-    updateGeometry(mE, mESelf);
-    mPhases.mark("E geometry");
-    transferWeightSums(d, mL.span<Attr::Position>(), mE.span<Attr::Position>(), mLToE, mWeightSums.span());
-    splatConservative(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL, mWeightSums.span(),
-                      mL.span<Attr::Volume>(), mEVolume.span());
-    splatMomentumApic(d, mE, mL, mEToL, mWeightSums.span(), mScratch.span(), mP.affineSplat);
-    film_solver_kernels::finishSplat(d, mE, mEVolume.data(), mScratch.data(), mESplatThickness.data());
-    // Concentrations on E are Shepard averages of L's (exact for constants also at open edges,
-    // where the density areas and the normalised splat disagree; docs/film-dynamics.md).
+    // E's geometry (E among E), the two splats and the Shepard averages (E among L) write
+    // disjoint fields and read positions and L's fields: side by side, since each is a warp per
+    // E row (1 200 rows fill a fraction of the GPU).
     core::Buffer<float> conc(d, mL.size());
-    film_solver_kernels::lConcentration(d, mL, conc.data());
-    const ShepardField fields[] = {
-        {conc.span(), static_cast<float>(mSetup.concentration), mEConcentration.span()},
-        {mL.span<Attr::Thickness>(), 0.0f, mE.span<Attr::Thickness>()},
-        {mL.span<Attr::Temperature>(), static_cast<float>(mP.ambientTemperature), mE.span<Attr::Temperature>()},
+    auto volumeAndMomentum = [&] {
+        transferWeightSums(d, mL.span<Attr::Position>(), mE.span<Attr::Position>(), mLToE, mWeightSums.span());
+        core::concurrently(d, {[&] {
+                                   splatConservative(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL,
+                                                     mWeightSums.span(), mL.span<Attr::Volume>(), mEVolume.span());
+                               },
+                               [&] {
+                                   splatMomentumApic(d, mE, mL, mEToL, mWeightSums.span(), mScratch.span(),
+                                                     mP.affineSplat);
+                               }});
     };
-    interpolateShepard(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL, fields, 3);
+    auto shepard = [&] {
+        // Concentrations on E are Shepard averages of L's (exact for constants also at open edges,
+        // where the density areas and the normalised splat disagree; docs/film-dynamics.md).
+        film_solver_kernels::lConcentration(d, mL, conc.data());
+        const ShepardField fields[] = {
+            {conc.span(), static_cast<float>(mSetup.concentration), mEConcentration.span()},
+            {mL.span<Attr::Thickness>(), 0.0f, mE.span<Attr::Thickness>()},
+            {mL.span<Attr::Temperature>(), static_cast<float>(mP.ambientTemperature), mE.span<Attr::Temperature>()},
+        };
+        interpolateShepard(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL, fields, 3);
+    };
+    core::concurrently(d, {[&] {
+                               updateGeometry(mE, mESelf);
+                               mPhases.mark("E geometry");
+                           },
+                           volumeAndMomentum, shepard});
+    film_solver_kernels::finishSplat(d, mE, mEVolume.data(), mScratch.data(), mESplatThickness.data());
     film_solver_kernels::lAreas(d, mL);
     mPhases.mark("L -> E splat");
 }
@@ -727,58 +743,67 @@ void FilmSolver::runSubstep(double dt) {
     const core::Device d = mDevice;
     Readback* back = mReadback.data();
     const int64_t ne = mE.size();
-    // 1. Normal dynamics on E.
     NormalFields nf{mE.span<Attr::Position>(),  mE.span<Attr::Normal>(),      mE.span<Attr::Velocity>(),
                     mE.span<Attr::Area>(),      mE.span<Attr::MeanCurvature>(), mE.span<Attr::Thickness>(),
                     mE.span<Attr::Temperature>(), mEConcentration.span()};
     const bool implicitWaves = mP.capillaryImplicit;
     const bool pins = mEPinned.size() == ne;
     const double excess = mSetup.closed ? mGasConstant / mGasVolume - mP.ambientPressure : 0.0;
-    normalForces(d, nf, mP, excess, dt, mVn.span(), mInvMass.span(), mVnStart.span());
-    mPhases.mark("normal forces");
-    if (implicitWaves) {
-        if (mCapillaryJacobian.size() != mESelf.pairCount())
-            mCapillaryJacobian = core::Buffer<float>(d, mESelf.pairCount());
-        curvatureJacobian(d, mE.span<Attr::Position>(), mE.span<Attr::Normal>(), mESelf, mCapillaryJacobian.span());
-        mPhases.mark("capillary Jacobian");
-        mLastCapillarySolve = implicitCapillary(d, nf, mESelf, mCapillaryJacobian.span(), mInvMass.span(),
-                                                pins ? mEPinned.span() : core::Span<const uint8_t>{}, mP, dt,
-                                                mVnStart.span(), mVn.span(), std::max(0, mLastCapillarySolve.iterations),
-                                                &back->capillarySolve);
-        mPhases.mark("capillary solve");
-    } else {
-        mLastCapillarySolve = KrylovResult{0, 0.0, true};
-    }
-    // The surface moves with (v + v') / 2 under the implicit (trapezoidal) step, v' otherwise.
-    // XSPH and the pins first, then the gas step on what will actually move (applyGasPressure):
-    // its increment is added to both.
-    if (implicitWaves) midpointVelocity(d, mVnStart.span(), mVn.span(), mVnMove.span());
-    smoothNormalVelocity(d, nf, mESelf, static_cast<float>(mP.normalSmoothing), mVn.span(), mVnSmooth.span());
-    if (pins) film_solver_kernels::pinFloat(d, ne, mEPinned.data(), mVnSmooth.data());
     float* vnMove = mVnSmooth.data();
-    if (implicitWaves) {
-        // XSPH is linear: smoothing the moving velocity keeps it the mean of the smoothed ends.
-        smoothNormalVelocity(d, nf, mESelf, static_cast<float>(mP.normalSmoothing), mVnMove.span(), mVn.span());
-        if (pins) film_solver_kernels::pinFloat(d, ne, mEPinned.data(), mVn.data());
-        vnMove = mVn.data();
-    }
-    if (mSetup.closed)
-        applyGasPressure(d, mE.span<Attr::Area>(), mInvMass.span(), mGasConstant / mGasVolume, mGasVolume, dt,
-                         mVnSmooth.span(), implicitWaves ? mVn.span() : core::Span<float>{},
-                         pins ? mEPinned.span() : core::Span<const uint8_t>{});
-    mPhases.mark("smoothing, pins, gas");
+    // 1. Normal dynamics on E, beside 2. (eq. (9)'s solve holds a few multiprocessors for a fifth
+    // of the substep). Neither writes what the other reads: the normal velocities and their
+    // solve's buffers here, the tangential velocity and Gamma there; both read E's fields.
+    auto normalDynamics = [&] {
+        normalForces(d, nf, mP, excess, dt, mVn.span(), mInvMass.span(), mVnStart.span());
+        mPhases.mark("normal forces");
+        if (implicitWaves) {
+            if (mCapillaryJacobian.size() != mESelf.pairCount())
+                mCapillaryJacobian = core::Buffer<float>(d, mESelf.pairCount());
+            curvatureJacobian(d, mE.span<Attr::Position>(), mE.span<Attr::Normal>(), mESelf,
+                              mCapillaryJacobian.span());
+            mPhases.mark("capillary Jacobian");
+            mLastCapillarySolve = implicitCapillary(d, nf, mESelf, mCapillaryJacobian.span(), mInvMass.span(),
+                                                    pins ? mEPinned.span() : core::Span<const uint8_t>{}, mP, dt,
+                                                    mVnStart.span(), mVn.span(),
+                                                    std::max(0, mLastCapillarySolve.iterations),
+                                                    &back->capillarySolve);
+            mPhases.mark("capillary solve");
+        } else {
+            mLastCapillarySolve = KrylovResult{0, 0.0, true};
+        }
+        // The surface moves with (v + v') / 2 under the implicit (trapezoidal) step, v' otherwise.
+        // XSPH and the pins first, then the gas step on what will actually move (applyGasPressure):
+        // its increment is added to both.
+        if (implicitWaves) midpointVelocity(d, mVnStart.span(), mVn.span(), mVnMove.span());
+        smoothNormalVelocity(d, nf, mESelf, static_cast<float>(mP.normalSmoothing), mVn.span(), mVnSmooth.span());
+        if (pins) film_solver_kernels::pinFloat(d, ne, mEPinned.data(), mVnSmooth.data());
+        if (implicitWaves) {
+            // XSPH is linear: smoothing the moving velocity keeps it the mean of the smoothed ends.
+            smoothNormalVelocity(d, nf, mESelf, static_cast<float>(mP.normalSmoothing), mVnMove.span(), mVn.span());
+            if (pins) film_solver_kernels::pinFloat(d, ne, mEPinned.data(), mVn.data());
+            vnMove = mVn.data();
+        }
+        if (mSetup.closed)
+            applyGasPressure(d, mE.span<Attr::Area>(), mInvMass.span(), mGasConstant / mGasVolume, mGasVolume, dt,
+                             mVnSmooth.span(), implicitWaves ? mVn.span() : core::Span<float>{},
+                             pins ? mEPinned.span() : core::Span<const uint8_t>{});
+        mPhases.mark("smoothing, pins, gas");
+    };
     // 2. Tangential dynamics: eq. (9), then eq. (1).
-    const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
-                              mE.span<Attr::Velocity>()};
-    mLastSolve = tangentialStep(d, selfContext(mE, mESelf), tf, mP, dt, mGammaSolved, mUt.span(),
-                                std::max(0, mLastSolve.iterations), &back->surfactantSolve);
-    if (mP.tangentialSmoothing > 0) {
-        // mScratch is free until the redistribution below overwrites it.
-        smoothTangentialVelocity(d, nf, mESelf, static_cast<float>(mP.tangentialSmoothing), mUt.span(),
-                                 mScratch.span());
-        std::swap(mUt, mScratch);
-    }
-    if (pins) film_solver_kernels::pinVec(d, ne, mEPinned.data(), mUt.data());
+    auto tangentialDynamics = [&] {
+        const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
+                                  mE.span<Attr::Velocity>()};
+        mLastSolve = tangentialStep(d, selfContext(mE, mESelf), tf, mP, dt, mGammaSolved, mUt.span(),
+                                    std::max(0, mLastSolve.iterations), &back->surfactantSolve);
+        if (mP.tangentialSmoothing > 0) {
+            // mScratch is free until the redistribution below overwrites it.
+            smoothTangentialVelocity(d, nf, mESelf, static_cast<float>(mP.tangentialSmoothing), mUt.span(),
+                                     mScratch.span());
+            std::swap(mUt, mScratch);
+        }
+        if (pins) film_solver_kernels::pinVec(d, ne, mEPinned.data(), mUt.data());
+    };
+    core::concurrently(d, {normalDynamics, tangentialDynamics});
     film_solver_kernels::composeVelocity(d, mE, mVnSmooth.data(), mUt.data());
     mPhases.mark("tangential (eq. 9, eq. 1)");
     // 3. E -> L, and L's thickness and temperature.
@@ -806,27 +831,50 @@ void FilmSolver::runSubstep(double dt) {
     if (!pins) film_solver_kernels::meanVelocityInto(d, mE, &back->drift);
     film_solver_kernels::advectE(d, mE, vnMove, pins ? nullptr : &back->drift, dt);
     film_solver_kernels::advectL(d, mL, dt);
-    projectOntoSurface(d, mL.span<Attr::Position>(), mL.span<Attr::Normal>(), mE.span<Attr::Position>(), mLToE,
-                       mLPinned.span());
-    if (mHasFrame) film_solver_kernels::keepInsideFrame(d, mL, mLPinned.data(), mFrame);
-    mPhases.mark("advect, project L");
-    redistributeSurfacePoints(d, mE.span<Attr::Position>(), mE.span<Attr::Normal>(), mESelf,
-                              static_cast<float>(mSpacing), static_cast<float>(mP.redistributionStrength),
-                              static_cast<float>(mP.redistributionCap), mEFrozen.span(), mScratch.span());
+    // L's projection onto the advected E beside E's redistribution, which reads those positions
+    // too but writes its new ones to mScratch.
+    core::concurrently(
+        d, {[&] {
+                projectOntoSurface(d, mL.span<Attr::Position>(), mL.span<Attr::Normal>(), mE.span<Attr::Position>(),
+                                   mLToE, mLPinned.span());
+                if (mHasFrame) film_solver_kernels::keepInsideFrame(d, mL, mLPinned.data(), mFrame);
+                mPhases.mark("advect, project L");
+            },
+            [&] {
+                redistributeSurfacePoints(d, mE.span<Attr::Position>(), mE.span<Attr::Normal>(), mESelf,
+                                          static_cast<float>(mSpacing), static_cast<float>(mP.redistributionStrength),
+                                          static_cast<float>(mP.redistributionCap), mEFrozen.span(), mScratch.span());
+                mPhases.mark("redistribute E");
+            }});
     std::swap(mE.buffer<Attr::Position>(), mScratch);
-    mPhases.mark("redistribute E");
     // 5. Geometry and L -> E of the new state.
     updateSurface();
     mLastDt = dt;
 }
 
-void FilmSolver::queueLimitInputs(Readback* r) const {
-    film_solver_kernels::maxSpeedInto(mDevice, mE.data<Attr::Velocity>(), mE.size(), &r->speedE);
-    film_solver_kernels::maxSpeedInto(mDevice, mL.data<Attr::Velocity>(), mL.size(), &r->speedL);
-    film_solver_kernels::maxCapillarySpeedInto(mDevice, mE, mEConcentration.data(), mP, &r->capillarySpeed);
-    const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
-                              mE.span<Attr::Velocity>()};
-    definitenessRateInto(mDevice, selfContext(mE, mESelf), tf, mP, &r->definitenessRate);
+void FilmSolver::queueLimitInputs(Readback* r, bool guardScans) const {
+    // Independent reductions into distinct fields of *r, in three branches.
+    auto speeds = [&] {
+        film_solver_kernels::maxSpeedInto(mDevice, mE.data<Attr::Velocity>(), mE.size(), &r->speedE);
+        film_solver_kernels::maxSpeedInto(mDevice, mL.data<Attr::Velocity>(), mL.size(), &r->speedL);
+        film_solver_kernels::maxCapillarySpeedInto(mDevice, mE, mEConcentration.data(), mP, &r->capillarySpeed);
+    };
+    auto definiteness = [&] {
+        const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
+                                  mE.span<Attr::Velocity>()};
+        definitenessRateInto(mDevice, selfContext(mE, mESelf), tf, mP, &r->definitenessRate);
+    };
+    auto scans = [&] {
+        if (!guardScans) return;
+        // L first: it is the material set, where a bad value starts (E's fields are averages of
+        // L's and would name a neighbour of the culprit).
+        scanParticles(mDevice, mL.span<Attr::Position>(), mL.span<Attr::Velocity>(), mL.span<Attr::Thickness>(),
+                      mWeightSums.span(), mP, &r->lFault);
+        scanParticles(mDevice, mE.span<Attr::Position>(), mE.span<Attr::Velocity>(), mE.span<Attr::Thickness>(), {},
+                      mP, &r->eFault);
+        film_solver_kernels::firstNonPositiveTensionInto(mDevice, mE, mEConcentration.data(), mP, &r->tension);
+    };
+    core::concurrently(mDevice, {speeds, definiteness, scans});
 }
 
 StepLimits FilmSolver::limitsFrom(const Readback& r) const {
@@ -842,7 +890,7 @@ StepLimits FilmSolver::limitsFrom(const Readback& r) const {
 StepLimits FilmSolver::limits() const {
     // The four maxima stay on the device until one copy brings them all: one wait, not four.
     core::Buffer<Readback> back(mDevice, 1);
-    queueLimitInputs(back.data());
+    queueLimitInputs(back.data(), false);
     Readback host;
     core::deviceCopy(&host, core::Device::Cpu, back.data(), mDevice, offsetof(Readback, maxDilation));  // the one wait
     return limitsFrom(host);
@@ -850,16 +898,7 @@ StepLimits FilmSolver::limits() const {
 
 FilmSolver::Readback FilmSolver::readBack(double dt, bool guardScans) {
     Readback* r = mReadback.data();
-    queueLimitInputs(r);
-    if (guardScans) {
-        // L first: it is the material set, where a bad value starts (E's fields are averages of
-        // L's and would name a neighbour of the culprit).
-        scanParticles(mDevice, mL.span<Attr::Position>(), mL.span<Attr::Velocity>(), mL.span<Attr::Thickness>(),
-                      mWeightSums.span(), mP, &r->lFault);
-        scanParticles(mDevice, mE.span<Attr::Position>(), mE.span<Attr::Velocity>(), mE.span<Attr::Thickness>(), {},
-                      mP, &r->eFault);
-        film_solver_kernels::firstNonPositiveTensionInto(mDevice, mE, mEConcentration.data(), mP, &r->tension);
-    }
+    queueLimitInputs(r, guardScans);
     Readback host;
     core::deviceCopy(&host, core::Device::Cpu, r, mDevice, sizeof(host));  // the substep's one wait
     mMaxDilation = host.maxDilation;

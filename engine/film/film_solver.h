@@ -166,7 +166,8 @@ private:
     // The one wait of a substep: settles mMaxDilation, mGasVolume and the solves' results (dt:
     // the substep's).
     Readback readBack(double dt, bool guardScans);
-    void queueLimitInputs(Readback* r) const;
+    // The next substep's limits into *r, and with guardScans the guard's scans (nothing waits).
+    void queueLimitInputs(Readback* r, bool guardScans) const;
     StepLimits limitsFrom(const Readback& r) const;
     void updateSurface();
     void saveState();

@@ -1,6 +1,7 @@
 #include "film/neighborhood.h"
 
 #include "core/error.h"
+#include "core/concurrent.h"
 #include "core/parallel.h"
 #include "core/warp.h"
 
@@ -169,6 +170,12 @@ void findNeighbors(std::span<const NeighborQuery> queries) {
         const NeighborQuery& query = queries[q];
         if (!(query.radius > 0.0f)) throw InputError("film neighbourhood: radius must be positive");
         if (query.sourceGrid->device() != dev) throw Error("film neighbourhood: the lists of one batch differ in device");
+        counts.first[q + 1] = counts.first[q] + query.targets.size();
+    }
+    // The lists' searches side by side (each writes its own list; a 1 200-row search is a
+    // fraction of the GPU), as are their scans and packs below.
+    core::concurrentlyFor(dev, count, [&](int64_t q) {
+        const NeighborQuery& query = queries[q];
         const spatial::HashGridView grid = query.sourceGrid->view();
         const int64_t n = query.targets.size();
         Neighborhood& nb = *query.out;
@@ -181,24 +188,24 @@ void findNeighbors(std::span<const NeighborQuery> queries) {
         searchNeighbors(dev, grid, modes[q], query.targets.data(), n, query.radius, capacity[q], nb.offsets.data(),
                         capacity[q] > 0 ? nb.padded.data() : nullptr);
         counts.counts[q] = nb.offsets.data();
-        counts.first[q + 1] = counts.first[q] + n;
-    }
+    });
     // Every list's longest row (before the scans turn the counts into offsets), then the scans.
     largestCounts(dev, counts, count, sizes.data() + kMaxNeighborQueries);
-    for (int64_t q = 0; q < count; ++q) {
+    core::concurrentlyFor(dev, count, [&](int64_t q) {
         const int64_t n = queries[q].targets.size();
         Neighborhood& nb = *queries[q].out;
         core::ExclusiveScanOnDevice(dev, nb.offsets.data(), nb.offsets.data(), n + 1);
         ends.at[q] = nb.offsets.data() + n;
-    }
+    });
     // The one wait: every list's size (to allocate its indices) and its longest row.
     gatherTotals(dev, ends, count, sizes.data());
     uint64_t host[2 * kMaxNeighborQueries];
     core::deviceCopy(host, core::Device::Cpu, sizes.data(), dev, sizeof(host));
-    for (int64_t q = 0; q < count; ++q) {
+    for (int64_t q = 0; q < count; ++q)
+        if (host[q] > 0xFFFFFFFFull) throw InputError("film neighbourhood: more than 2^32 pairs");
+    core::concurrentlyFor(dev, count, [&](int64_t q) {
         const NeighborQuery& query = queries[q];
         const uint64_t total = host[q], largest = host[kMaxNeighborQueries + q];
-        if (total > 0xFFFFFFFFull) throw InputError("film neighbourhood: more than 2^32 pairs");
         Neighborhood& nb = *query.out;
         nb.largestList = largest;
         nb.indices = core::Buffer<uint32_t>(dev, static_cast<int64_t>(total));
@@ -208,7 +215,7 @@ void findNeighbors(std::span<const NeighborQuery> queries) {
         else
             fillNeighbors(dev, query.sourceGrid->view(), modes[q], query.targets.data(), n, query.radius,
                           nb.offsets.data(), nb.indices.data());
-    }
+    });
 }
 
 Neighborhood findNeighbors(const spatial::HashGrid& sourceGrid, core::Span<const Vec3f> targets, float radius) {

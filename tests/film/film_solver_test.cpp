@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/concurrent.h"
 #include "core/parallel.h"
 #include "core/rng.h"
 #include "core/symmetric_eigen3.h"
@@ -806,6 +807,35 @@ TEST(FilmSolverDeterminism, CpuBitIdenticalForOneAndTwoThreads) {
 TEST(FilmSolverDeterminism, CpuBitIdenticalForOneAndTwoThreadsWithMultigrid) {
     expectThreadCountIndependent(Scene::Sphere, true);
 }
+
+class FilmSolverConcurrencyTest : public ::testing::TestWithParam<Device> {};
+
+// The substep's concurrent branches (core::concurrently: the normal beside the tangential
+// dynamics, the searches, geometry beside the splats, the limits' reductions) give the bits of
+// the same kernels in order on one stream, on every scene: they share nothing they write.
+TEST_P(FilmSolverConcurrencyTest, BranchesGiveTheBitsOfOneStreamOnEveryScene) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    if (GetParam() == Device::Cpu) GTEST_SKIP() << "the CPU runs the branches in order";
+    const bool before = rime::core::concurrentBranches();
+    for (const Scene scene : kScenes) {
+        SCOPED_TRACE(sceneName(scene));
+        rime::core::setConcurrentBranches(false);
+        const Snapshot a = run(GetParam(), 12, scene);
+        rime::core::setConcurrentBranches(true);
+        const Snapshot b = run(GetParam(), 12, scene);
+        EXPECT_TRUE(sameBits(a.eP, b.eP));
+        EXPECT_TRUE(sameBits(a.eV, b.eV));
+        EXPECT_TRUE(sameBits(a.lP, b.lP));
+        EXPECT_TRUE(sameBits(a.lV, b.lV));
+        EXPECT_TRUE(sameBits(a.lN, b.lN));
+        EXPECT_TRUE(sameBits(a.lEta, b.lEta));
+        EXPECT_TRUE(sameBits(a.eEta, b.eEta));
+        EXPECT_EQ(a.pressure, b.pressure);
+    }
+    rime::core::setConcurrentBranches(before);
+}
+
+RIME_INSTANTIATE_DEVICES(FilmSolverConcurrencyTest);
 
 double relDiff(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
     double d = 0, r = 0;

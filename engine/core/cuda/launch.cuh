@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "../concurrent.h"
 #include "../device.h"
 #include "../error.h"
 #include "primitives_cuda.h"
@@ -53,6 +54,18 @@ __device__ inline void awaitPredecessor() {
 #endif
 }
 
+// The stream this host thread queues on: the legacy default stream (nullptr), or inside a
+// branch of core::concurrently, the branch's.
+inline cudaStream_t stream() { return ::rime::core::detail::currentStream(); }
+
+// cudaMemcpy to the host from the current stream's work: it waits for that stream only.
+inline cudaError_t copyToHost(void* dst, const void* src, size_t bytes) {
+    const cudaStream_t s = stream();
+    if (!s) return cudaMemcpy(dst, src, bytes, cudaMemcpyDeviceToHost);
+    const cudaError_t e = cudaMemcpyAsync(dst, src, bytes, cudaMemcpyDeviceToHost, s);
+    return e == cudaSuccess ? cudaStreamSynchronize(s) : e;
+}
+
 // Whether launchKernel sets the attribute (read once from RIME_CUDA_DEPENDENT_LAUNCH).
 bool dependentLaunch();
 
@@ -63,7 +76,7 @@ struct LaunchExtras {
     size_t dynamicShared = 0;
 };
 
-// kernel<<<grid, block>>>(args...) on the legacy default stream, with programmatic
+// kernel<<<grid, block>>>(args...) on the current stream (stream()), with programmatic
 // serialisation (above) unless turned off; a launch that succeeds is counted (cudaTraffic).
 template <typename... Params, typename... Args>
 cudaError_t launchKernel(void (*kernel)(Params...), dim3 grid, dim3 block, LaunchExtras extras, Args&&... args) {
@@ -80,7 +93,7 @@ cudaError_t launchKernel(void (*kernel)(Params...), dim3 grid, dim3 block, Launc
     config.gridDim = grid;
     config.blockDim = block;
     config.dynamicSmemBytes = extras.dynamicShared;
-    config.stream = nullptr;
+    config.stream = stream();
     config.attrs = attributes;
     config.numAttrs = count;
     const cudaError_t e = cudaLaunchKernelEx(&config, kernel, std::forward<Args>(args)...);
@@ -211,8 +224,7 @@ T reduce(int64_t n, T identity, F f, Op op) {
         launchPartials(n, shape, identity, f, op, partial);
         // Synchronous: also reports a fault inside the kernel.
         ::rime::core::detail::countHostWait();
-        RIME_CUDA_CHECK(cudaMemcpy(host.data(), partial, sizeof(T) * host.size(),
-                                   cudaMemcpyDeviceToHost));
+        RIME_CUDA_CHECK(copyToHost(host.data(), partial, sizeof(T) * host.size()));
     }
     return foldPartialsOnHost(host, identity, op);
 }
@@ -338,9 +350,9 @@ __global__ void reduceThenKernel(int64_t n, T identity, F f, Op op, T* partial, 
 
 // reduce() with the total handed to then() on the device and no wait: the host goes on
 // queueing work that reads what then() stored (a Krylov solve's scalars). The scratch
-// partials stay valid because every later lease's kernels run after this one on the one
-// (legacy default) stream (a programmatic launch may start early, but touches no memory before
-// this grid has ended: awaitPredecessor).
+// partials stay valid because every later lease's kernels run after this one on the slot's one
+// stream (a programmatic launch may start early, but touches no memory before this grid has
+// ended: awaitPredecessor; another slot's kernels have their own scratch).
 template <typename T, typename F, typename Op, typename Then>
 void reduceThen(int64_t n, T identity, F f, Op op, Then then) {
     static_assert(std::is_trivially_copyable_v<T>, "reduceThen passes T by value");

@@ -21,9 +21,10 @@ namespace {
 
 // ---------------------------------------------------------------- scratch ---
 
-std::mutex gScratchMutex;
-void* gScratch = nullptr;
-std::size_t gScratchBytes = 0;
+// One scratch per stream slot (concurrent.h): kernels of two branches may run at once.
+std::mutex gScratchMutex[detail::kStreamSlots];
+void* gScratch[detail::kStreamSlots] = {};
+std::size_t gScratchBytes[detail::kStreamSlots] = {};
 
 // Offsets inside one scratch allocation, each aligned for any type CUB or we
 // put there (cudaMalloc itself returns 256-byte aligned memory).
@@ -59,15 +60,15 @@ T cubExclusiveScan(const T* in, T* out, int64_t n) {
     ScratchLease scratch(layout.bytes());
     T* last = at<T>(scratch, lastAt);
     // Saved before the scan: with in == out it overwrites the last input.
-    RIME_CUDA_CHECK(cudaMemcpyAsync(last, in + n - 1, sizeof(T), cudaMemcpyDeviceToDevice));
+    RIME_CUDA_CHECK(cudaMemcpyAsync(last, in + n - 1, sizeof(T), cudaMemcpyDeviceToDevice, stream()));
     ::rime::core::detail::countLaunch();
     RIME_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(at<void>(scratch, tempAt), tempBytes, in, out,
-                                                  n));
+                                                  n, stream()));
     RIME_CUDA_CHECK(
-        cudaMemcpyAsync(last + 1, out + n - 1, sizeof(T), cudaMemcpyDeviceToDevice));
+        cudaMemcpyAsync(last + 1, out + n - 1, sizeof(T), cudaMemcpyDeviceToDevice, stream()));
     T host[2];
     ::rime::core::detail::countHostWait();
-    RIME_CUDA_CHECK(cudaMemcpy(host, last, sizeof(host), cudaMemcpyDeviceToHost));
+    RIME_CUDA_CHECK(copyToHost(host, last, sizeof(host)));
     return static_cast<T>(host[0] + host[1]);
 }
 
@@ -78,7 +79,7 @@ void cubExclusiveScanOnDevice(const T* in, T* out, int64_t n) {
     RIME_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(nullptr, tempBytes, in, out, n));
     ScratchLease scratch(tempBytes);
     ::rime::core::detail::countLaunch();
-    RIME_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(scratch.data(), tempBytes, in, out, n));
+    RIME_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(scratch.data(), tempBytes, in, out, n, stream()));
 }
 
 // ---------------------------------------------------- floating-point scans ---
@@ -177,7 +178,7 @@ T blockedExclusiveScan(const T* in, T* out, int64_t n) {
                                  static_cast<const T*>(sums)));
     T host = T(0);
     ::rime::core::detail::countHostWait();
-    RIME_CUDA_CHECK(cudaMemcpy(&host, total, sizeof(T), cudaMemcpyDeviceToHost));
+    RIME_CUDA_CHECK(copyToHost(&host, total, sizeof(T)));
     return host;
 }
 
@@ -207,13 +208,13 @@ void cubSortByKey(K* keys, uint32_t* values, int64_t n, int keyBits) {
     v = cub::DoubleBuffer<uint32_t>(values, at<uint32_t>(scratch, valuesAt));
     ::rime::core::detail::countLaunch();
     RIME_CUDA_CHECK(cub::DeviceRadixSort::SortPairs(at<void>(scratch, tempAt), tempBytes, k, v,
-                                                    n, 0, keyBits));
+                                                    n, 0, keyBits, stream()));
     // An odd number of passes leaves the result in the scratch halves.
     if (k.Current() != keys)
-        RIME_CUDA_CHECK(cudaMemcpyAsync(keys, k.Current(), keyBytes, cudaMemcpyDeviceToDevice));
+        RIME_CUDA_CHECK(cudaMemcpyAsync(keys, k.Current(), keyBytes, cudaMemcpyDeviceToDevice, stream()));
     if (v.Current() != values)
         RIME_CUDA_CHECK(
-            cudaMemcpyAsync(values, v.Current(), valueBytes, cudaMemcpyDeviceToDevice));
+            cudaMemcpyAsync(values, v.Current(), valueBytes, cudaMemcpyDeviceToDevice, stream()));
     RIME_CUDA_DEBUG_SYNC();
 }
 
@@ -241,43 +242,47 @@ int multiprocessors() {
 
 // ------------------------------------------------------------ ScratchLease ---
 
-ScratchLease::ScratchLease(std::size_t bytes) {
-    gScratchMutex.lock();
+ScratchLease::ScratchLease(std::size_t bytes) : mSlot(::rime::core::detail::currentStreamSlot()) {
+    std::mutex& mutex = gScratchMutex[mSlot];
+    void*& scratch = gScratch[mSlot];
+    std::size_t& have = gScratchBytes[mSlot];
+    mutex.lock();
     try {
-        if (bytes > gScratchBytes) {
+        if (bytes > have) {
             // Growth by half again at least, so a slowly growing n does not
             // reallocate on every call.
-            const std::size_t grown = std::max(bytes, gScratchBytes + gScratchBytes / 2);
-            if (gScratch) {
+            const std::size_t grown = std::max(bytes, have + have / 2);
+            if (scratch) {
                 // Earlier leases' kernels may still be using it.
                 RIME_CUDA_CHECK(cudaDeviceSynchronize());
-                RIME_CUDA_CHECK(cudaFree(gScratch));
-                gScratch = nullptr;
-                gScratchBytes = 0;
+                RIME_CUDA_CHECK(cudaFree(scratch));
+                scratch = nullptr;
+                have = 0;
             }
-            RIME_CUDA_CHECK(cudaMalloc(&gScratch, grown));
-            gScratchBytes = grown;
+            RIME_CUDA_CHECK(cudaMalloc(&scratch, grown));
+            have = grown;
         }
     } catch (...) {
-        gScratchMutex.unlock();
+        mutex.unlock();
         throw;
     }
-    mPtr = gScratch;
+    mPtr = scratch;
 }
 
 unsigned* reductionTicket() {
-    static unsigned* ticket = [] {
+    // One counter per stream slot: two branches' reductions may run at once.
+    static unsigned* tickets = [] {
         unsigned* t = nullptr;
-        RIME_CUDA_CHECK(cudaMalloc(&t, sizeof(unsigned)));
-        RIME_CUDA_CHECK(cudaMemset(t, 0, sizeof(unsigned)));
+        RIME_CUDA_CHECK(cudaMalloc(&t, sizeof(unsigned) * ::rime::core::detail::kStreamSlots));
+        RIME_CUDA_CHECK(cudaMemset(t, 0, sizeof(unsigned) * ::rime::core::detail::kStreamSlots));
         return t;
     }();
-    return ticket;
+    return tickets + ::rime::core::detail::currentStreamSlot();
 }
 
 // The scratch itself is never freed: the process's exit releases it, and a
 // cudaFree from a static destructor could run after the runtime shut down.
-ScratchLease::~ScratchLease() { gScratchMutex.unlock(); }
+ScratchLease::~ScratchLease() { gScratchMutex[mSlot].unlock(); }
 
 // --------------------------------------------------------------- interface ---
 

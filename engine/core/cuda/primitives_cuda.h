@@ -25,17 +25,19 @@ void sortByKey(uint32_t* keys, uint32_t* values, int64_t n, int keyBits);
 void sortByKey(uint64_t* keys, uint32_t* values, int64_t n, int keyBits);
 
 // A device counter, zero between kernels, for reductions whose last block to finish folds the
-// partials (one launch instead of two). Allocated on first use, never freed.
+// partials (one launch instead of two): the current stream slot's (concurrent.h). Allocated on
+// first use, never freed.
 unsigned* reductionTicket();
 
 // Device scratch memory shared by the primitives (CUB temporary storage,
-// partial sums, sort ping-pong buffers). It is one allocation, grown on
-// demand and never shrunk, because cudaMalloc/cudaFree per call cost tens of
-// microseconds and cudaFree synchronises the device. A lease locks it, so
-// host threads calling primitives at the same time never share it. All work
-// is queued on the legacy default stream, so kernels queued under a later
-// lease run after those of an earlier one, even if the host has moved on.
-// Leases must not nest (no primitive calls another while holding one).
+// partial sums, sort ping-pong buffers). It is one allocation per stream slot
+// (concurrent.h), grown on demand and never shrunk, because cudaMalloc/cudaFree
+// per call cost tens of microseconds and cudaFree synchronises the device. A
+// lease takes the current slot's and locks it, so host threads calling
+// primitives at the same time never share it. A slot's work is queued on its
+// one stream, so kernels queued under a later lease run after those of an
+// earlier one, even if the host has moved on. Leases must not nest (no
+// primitive calls another while holding one).
 class ScratchLease {
 public:
     explicit ScratchLease(std::size_t bytes);
@@ -46,6 +48,7 @@ public:
     void* data() const { return mPtr; }
 
 private:
+    int mSlot;
     void* mPtr = nullptr;
 };
 
