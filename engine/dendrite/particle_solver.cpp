@@ -218,7 +218,7 @@ void orientationSubstep(core::Device device, int64_t n, const Vec3f* normal, Pai
 // Per pair, the turn of B's frame into A's (frameTurn), cached with the pair table.
 core::Buffer<double> pairTurns(core::Device device, const film::OperatorContext& c,
                                const film::PairTable& table, const Vec3f* t1) {
-    core::Buffer<double> turn(device, table.pairCount());
+    core::Buffer<double> turn(device, table.pairCapacity());
     double* out = turn.data();
     const film::PairView pairs = table.view();
     const Vec3f* normal = c.targetN;

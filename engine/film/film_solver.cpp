@@ -724,11 +724,22 @@ void FilmSolver::updateSurface() {
         };
         interpolateShepard(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL, fields, 3);
     };
-    core::concurrently(d, {[&] {
-                               updateGeometry(mE, mESelf);
-                               mPhases.mark("E geometry");
-                           },
-                           volumeAndMomentum, shepard});
+    // With the geometry, what the next substep's solves read of it (their first kernels then
+    // need nothing the host must queue at the substep's start).
+    auto geometry = [&] {
+        updateGeometry(mE, mESelf);
+        mPhases.mark("E geometry");
+        core::concurrently(d, {[&] { mEPairs = PairTable(d, selfContext(mE, mESelf)); },
+                               [&] {
+                                   if (!mP.capillaryImplicit) return;
+                                   if (mCapillaryJacobian.size() != mESelf.pairCount())
+                                       mCapillaryJacobian = core::Buffer<float>(d, mESelf.pairCount());
+                                   curvatureJacobian(d, mE.span<Attr::Position>(), mE.span<Attr::Normal>(),
+                                                     mESelf, mCapillaryJacobian.span());
+                               }});
+        mPhases.mark("E pair table, capillary Jacobian");
+    };
+    core::concurrently(d, {geometry, volumeAndMomentum, shepard});
     film_solver_kernels::finishSplat(d, mE, mEVolume.data(), mScratch.data(), mESplatThickness.data());
     film_solver_kernels::lAreas(d, mL);
     mPhases.mark("L -> E splat");
@@ -757,11 +768,6 @@ void FilmSolver::runSubstep(double dt) {
         normalForces(d, nf, mP, excess, dt, mVn.span(), mInvMass.span(), mVnStart.span());
         mPhases.mark("normal forces");
         if (implicitWaves) {
-            if (mCapillaryJacobian.size() != mESelf.pairCount())
-                mCapillaryJacobian = core::Buffer<float>(d, mESelf.pairCount());
-            curvatureJacobian(d, mE.span<Attr::Position>(), mE.span<Attr::Normal>(), mESelf,
-                              mCapillaryJacobian.span());
-            mPhases.mark("capillary Jacobian");
             mLastCapillarySolve = implicitCapillary(d, nf, mESelf, mCapillaryJacobian.span(), mInvMass.span(),
                                                     pins ? mEPinned.span() : core::Span<const uint8_t>{}, mP, dt,
                                                     mVnStart.span(), mVn.span(),
@@ -794,7 +800,7 @@ void FilmSolver::runSubstep(double dt) {
         const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
                                   mE.span<Attr::Velocity>()};
         mLastSolve = tangentialStep(d, selfContext(mE, mESelf), tf, mP, dt, mGammaSolved, mUt.span(),
-                                    std::max(0, mLastSolve.iterations), &back->surfactantSolve);
+                                    std::max(0, mLastSolve.iterations), &back->surfactantSolve, &mEPairs);
         if (mP.tangentialSmoothing > 0) {
             // mScratch is free until the redistribution below overwrites it.
             smoothTangentialVelocity(d, nf, mESelf, static_cast<float>(mP.tangentialSmoothing), mUt.span(),
@@ -803,7 +809,9 @@ void FilmSolver::runSubstep(double dt) {
         }
         if (pins) film_solver_kernels::pinVec(d, ne, mEPinned.data(), mUt.data());
     };
-    core::concurrently(d, {normalDynamics, tangentialDynamics});
+    // The tangential branch first: it is the longer (the solve), and its kernels are queued
+    // while the normal branch's are, so the sooner it starts the sooner both end.
+    core::concurrently(d, {tangentialDynamics, normalDynamics});
     film_solver_kernels::composeVelocity(d, mE, mVnSmooth.data(), mUt.data());
     mPhases.mark("tangential (eq. 9, eq. 1)");
     // 3. E -> L, and L's thickness and temperature.

@@ -41,6 +41,7 @@
 #include "film/film_params.h"
 #include "film/krylov.h"
 #include "film/neighborhood.h"
+#include "film/pair_table.h"
 #include "film/particle_set.h"
 #include "film/time_step.h"
 #include "spatial/hash_grid.h"
@@ -186,7 +187,11 @@ private:
     core::Buffer<double> mGammaSolved;
     core::Buffer<float> mVn, mVnSmooth, mInvMass, mVnStart, mVnMove;
     core::Buffer<float> mEDivergence;  // eq. (12)'s div_s v on E, for eq. (3) on L
-    core::Buffer<float> mCapillaryJacobian;  // per E self pair (implicit capillary step)
+    // E's geometry products that the next substep's solves read, built with the geometry
+    // (updateSurface): eq. (9)'s pair table and the implicit capillary step's Jacobian (per E
+    // self pair).
+    PairTable mEPairs;
+    core::Buffer<float> mCapillaryJacobian;
     core::Buffer<core::Vec3f> mUt, mScratch;
     // Fixed boundaries (Tube, Dome, Star): pinned E and L (on the rings, the foot, the frame),
     // and E kept out of the redistribution (pinned, or within h of the boundary).

@@ -24,6 +24,7 @@ struct NeighborView {
     const uint64_t* offsets = nullptr;  // targetCount + 1
     const uint32_t* indices = nullptr;
     int64_t targetCount = 0;
+    int64_t entryCount = 0;  // offsets[targetCount], known on the host
     RIME_XPU_INLINE uint64_t begin(int64_t i) const { return offsets[i]; }
     RIME_XPU_INLINE uint64_t end(int64_t i) const { return offsets[i + 1]; }
 };
@@ -36,7 +37,7 @@ struct Neighborhood {
     core::Buffer<uint32_t> padded;  // that pass's rows, kept for the next build (no allocation,
                                     // and on the CPU no page faults, per build)
     NeighborView view() const {
-        return {offsets.data(), indices.data(), offsets.size() > 0 ? offsets.size() - 1 : 0};
+        return {offsets.data(), indices.data(), offsets.size() > 0 ? offsets.size() - 1 : 0, indices.size()};
     }
     int64_t targetCount() const { return offsets.size() > 0 ? offsets.size() - 1 : 0; }
     int64_t pairCount() const { return indices.size(); }

@@ -1,6 +1,7 @@
 // Compiled by nvcc in CUDA builds (every film/*.cpp is an XPU source).
 #include "film/pair_table.h"
 
+#include "core/memory.h"
 #include "core/parallel.h"
 #include "core/warp.h"
 
@@ -77,13 +78,23 @@ PairTable::PairTable(core::Device device, const OperatorContext& c) {
     core::Buffer<uint64_t> counts(device, n + 1);
     countPairs(device, c, counts.data());
     mOffsets = core::Buffer<uint64_t>(device, n + 1);
-    const uint64_t total = core::ExclusiveScan(device, counts.data(), mOffsets.data(), n + 1);
-    mSource = core::Buffer<uint32_t>(device, static_cast<int64_t>(total));
-    mGradW = core::Buffer<core::Vec3f>(device, static_cast<int64_t>(total));
-    mGradWSource = core::Buffer<core::Vec3f>(device, static_cast<int64_t>(total));
-    mLapWeight = core::Buffer<float>(device, static_cast<int64_t>(total));
+    core::ExclusiveScanOnDevice(device, counts.data(), mOffsets.data(), n + 1);
+    // Every pair is a neighbour entry: that count bounds the pairs' without a wait for the scan.
+    const int64_t capacity = c.neighbors.entryCount;
+    mSource = core::Buffer<uint32_t>(device, capacity);
+    mGradW = core::Buffer<core::Vec3f>(device, capacity);
+    mGradWSource = core::Buffer<core::Vec3f>(device, capacity);
+    mLapWeight = core::Buffer<float>(device, capacity);
     fillPairs(device, c, mOffsets.data(), mSource.data(), mGradW.data(), mGradWSource.data(),
               mLapWeight.data());
+}
+
+int64_t PairTable::pairCount() const {
+    const int64_t n = targetCount();
+    if (n == 0) return 0;
+    uint64_t total = 0;
+    core::deviceCopy(&total, core::Device::Cpu, mOffsets.data() + n, mOffsets.device(), sizeof(total));
+    return static_cast<int64_t>(total);
 }
 
 }  // namespace rime::film

@@ -59,7 +59,11 @@ public:
     PairView view() const {
         return {mOffsets.data(), mSource.data(), mGradW.data(), mGradWSource.data(), mLapWeight.data()};
     }
-    int64_t pairCount() const { return mSource.size(); }
+    // The pairs' count: offsets[targets] read back (one wait). The arrays are sized by the
+    // context's neighbour entries (pairCapacity()), of which the pairs are a subset, so that
+    // building the table makes the host wait for nothing.
+    int64_t pairCount() const;
+    int64_t pairCapacity() const { return mSource.size(); }
     int64_t targetCount() const { return mOffsets.size() > 0 ? mOffsets.size() - 1 : 0; }
 
 private:

@@ -68,9 +68,10 @@ void surfactantEntries(core::Device d, int64_t n, const PairView pv, const float
 
 SurfactantSystem::SurfactantSystem(core::Device d, const OperatorContext& c,
                                    core::Span<const float> gammaStar, core::Span<const float> thickness,
-                                   core::Span<const float> temperature, const SurfactantParams& params)
+                                   core::Span<const float> temperature, const SurfactantParams& params,
+                                   const PairTable* pairs)
     : mDevice(d), mC(c), mParams(params), mC0(d, c.targetCount), mK(d, c.targetCount),
-      mB(d, c.targetCount), mPairs(d, c),
+      mB(d, c.targetCount), mOwnPairs(pairs ? PairTable() : PairTable(d, c)), mCallerPairs(pairs),
       mGrad(d, params.laplacian == SurfactantLaplacian::Pair ? 0 : c.targetCount) {
     const int64_t n = c.targetCount;
     if (gammaStar.size() != n || thickness.size() != n || temperature.size() != n)
@@ -90,7 +91,7 @@ struct GradientAndLaplacian {
 }  // namespace
 
 void SurfactantSystem::apply(const core::Buffer<double>& xBuf, core::Buffer<double>& yBuf) const {
-    const PairView pv = mPairs.view();
+    const PairView pv = pairs().view();
     const float* area = mC.source.area;
     const double* x = xBuf.data();
     double* y = yBuf.data();
@@ -155,8 +156,8 @@ SparseMatrixView SurfactantSystem::assemble(core::Buffer<double>& values, core::
     if (mParams.laplacian != SurfactantLaplacian::Pair)
         throw Error("surfactant system: an explicit matrix needs the pair Laplacian");
     const int64_t n = mC.targetCount;
-    const PairView pv = mPairs.view();
-    values = core::Buffer<double>(mDevice, mPairs.pairCount());
+    const PairView pv = pairs().view();
+    values = core::Buffer<double>(mDevice, pairs().pairCapacity());
     diagonal = core::Buffer<double>(mDevice, n);
     detail::surfactantEntries(mDevice, n, pv, mC.source.area, mC0.data(), mK.data(), mB.data(), values.data(),
                               diagonal.data());
@@ -164,7 +165,7 @@ SparseMatrixView SurfactantSystem::assemble(core::Buffer<double>& values, core::
 }
 
 SparseMatrix SurfactantSystem::matrix() const {
-    const int64_t n = mC.targetCount, nnz = mPairs.pairCount();
+    const int64_t n = mC.targetCount, nnz = pairs().pairCount();
     SparseMatrix a;
     const SparseMatrixView entries = assemble(a.values, a.diagonal);
     a.rows = n;

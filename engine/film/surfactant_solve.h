@@ -50,10 +50,12 @@ struct SurfactantParams {
 
 class SurfactantSystem : public LinearOperator {
 public:
-    // `c` is the surface set's self context; fields are per target point.
+    // `c` is the surface set's self context; fields are per target point. `pairs`: c's pair
+    // table where the caller keeps one (the film builds E's with its geometry; it must outlive
+    // this system), else this system builds its own.
     SurfactantSystem(core::Device d, const OperatorContext& c, core::Span<const float> gammaStar,
                      core::Span<const float> thickness, core::Span<const float> temperature,
-                     const SurfactantParams& params);
+                     const SurfactantParams& params, const PairTable* pairs = nullptr);
 
     // y = A x.
     void apply(const core::Buffer<double>& x, core::Buffer<double>& y) const override;
@@ -87,7 +89,11 @@ private:
     SurfactantParams mParams;
     core::Buffer<double> mC0, mK;
     core::Buffer<core::Vec3d> mB;
-    PairTable mPairs;  // the context's pair geometry: apply() runs two sums over it per product
+    // The context's pair geometry (apply() runs two sums over it per product): the caller's
+    // table, or this system's own.
+    PairTable mOwnPairs;
+    const PairTable* mCallerPairs = nullptr;
+    const PairTable& pairs() const { return mCallerPairs ? *mCallerPairs : mOwnPairs; }
     mutable core::Buffer<core::Vec3d> mGrad;  // scratch of apply() (the two-pass product only)
 };
 

@@ -77,7 +77,8 @@ void invert(core::Device d, int64_t n, const float* in, double* out) {
 
 KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const TangentialFields& f,
                             const FilmParams& p, double dt, core::Buffer<double>& gamma,
-                            core::Span<Vec3f> uOut, int expectedIterations, KrylovOutcome* outcome) {
+                            core::Span<Vec3f> uOut, int expectedIterations, KrylovOutcome* outcome,
+                            const PairTable* pairs) {
     const int64_t n = c.targetCount;
     if (f.gammaStar.size() != n || f.thickness.size() != n || f.temperature.size() != n ||
         f.velocity.size() != n || uOut.size() != n)
@@ -86,7 +87,7 @@ KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const Tang
     tangential_kernels::dragAndForce(d, c, f.velocity.data(), f.thickness.data(), p, dt, uStar.data(),
                                      force.data());
     const SurfactantParams sp = SurfactantParams::of(p, dt);
-    const SurfactantSystem system(d, c, f.gammaStar, f.thickness, f.temperature, sp);
+    const SurfactantSystem system(d, c, f.gammaStar, f.thickness, f.temperature, sp, pairs);
     const core::Buffer<double> rhs = system.rhs(uStar.span(), force.span());
     gamma.resize(n);
     tangential_kernels::toDouble(d, n, f.gammaStar.data(), gamma.data());

@@ -17,6 +17,7 @@
 #include "film/film_params.h"
 #include "film/krylov.h"
 #include "film/operators.h"
+#include "film/pair_table.h"
 
 namespace rime::film {
 
@@ -37,11 +38,12 @@ struct TangentialFields {
 // says whether it met the tolerance (the caller's guard decides).
 // expectedIterations: the last solve's count (KrylovOptions::expectedIterations), or 0.
 // outcome: where to leave the solve's outcome on the device (KrylovOptions::outcomeOnDevice;
-// the result returned is then pending), or null.
+// the result returned is then pending), or null. pairs: c's pair table if the caller keeps one
+// (SurfactantSystem), or null.
 KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const TangentialFields& f,
                             const FilmParams& p, double dt, core::Buffer<double>& gamma,
                             core::Span<core::Vec3f> uOut, int expectedIterations = 0,
-                            KrylovOutcome* outcome = nullptr);
+                            KrylovOutcome* outcome = nullptr, const PairTable* pairs = nullptr);
 
 // max_i k1 Gamma*_i X_i with X = grad_s(1/eta) . grad_s T + lap_s T / eta, k1 = 2 Rbar s / rho:
 // eq. (9)'s c0 = dt^2 (that) / Gamma* - 1/(dt Gamma*) stays negative (the system definite, see
