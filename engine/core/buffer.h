@@ -93,7 +93,7 @@ private:
         mPtr = count ? static_cast<T*>(deviceAllocate(mDevice, bytes())) : nullptr;
     }
     void release() noexcept {
-        if (mPtr) deviceDeallocate(mDevice, mPtr);
+        if (mPtr) deviceDeallocate(mDevice, mPtr, bytes());
         mPtr = nullptr;
         mCount = 0;
     }

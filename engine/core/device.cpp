@@ -6,9 +6,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <mutex>
 #include <new>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "concurrent.h"
 #include "device.h"
@@ -48,6 +51,62 @@ constexpr std::size_t kHostAlignment = 64;  // a cache line; enough for AVX-512
 cudaStream_t currentCudaStream() {
     const cudaStream_t s = detail::currentStream();
     return s ? s : cudaStreamLegacy;
+}
+
+// Freed device blocks, kept per stream slot for the next allocation of their size class on
+// that slot. Why: a 20k-L substep makes and drops ~40 scratch buffers, and each
+// cudaMallocAsync / cudaFreeAsync pair costs the host ~2 us while the GPU, between two host
+// waits, runs only as fast as the host queues. A block freed on a slot is reused only on that
+// slot's stream, so its reuse is stream-ordered after its last use there, as cudaFreeAsync's
+// would be. The classes round a size up by less than 1/8 (lists whose lengths change from
+// substep to substep still find their block); a slot keeps at most kKeptBlocks blocks and
+// kKeptBytes bytes, handing the oldest back to the pool beyond that.
+constexpr std::size_t kKeptBlocks = 128;
+constexpr std::size_t kKeptBytes = std::size_t(1) << 30;
+
+std::size_t blockSize(std::size_t bytes) {
+    if (bytes <= 512) return 512;
+    std::size_t top = 512;
+    while (top * 2 <= bytes) top *= 2;
+    const std::size_t step = top / 8;
+    return (bytes + step - 1) / step * step;
+}
+
+struct KeptBlocks {
+    std::mutex mutex;
+    std::vector<std::pair<std::size_t, void*>> blocks;  // oldest first
+    std::size_t bytes = 0;
+};
+KeptBlocks gKept[detail::kStreamSlots];
+
+void* takeKeptBlock(std::size_t size) {
+    KeptBlocks& k = gKept[detail::currentStreamSlot()];
+    const std::lock_guard<std::mutex> lock(k.mutex);
+    for (size_t i = k.blocks.size(); i-- > 0;) {
+        if (k.blocks[i].first != size) continue;
+        void* p = k.blocks[i].second;
+        k.blocks.erase(k.blocks.begin() + static_cast<std::ptrdiff_t>(i));
+        k.bytes -= size;
+        return p;
+    }
+    return nullptr;
+}
+
+void keepBlock(void* ptr, std::size_t size) noexcept {
+    KeptBlocks& k = gKept[detail::currentStreamSlot()];
+    const std::lock_guard<std::mutex> lock(k.mutex);
+    try {
+        k.blocks.emplace_back(size, ptr);
+        k.bytes += size;
+    } catch (...) {
+        cudaFreeAsync(ptr, currentCudaStream());
+        return;
+    }
+    while (k.blocks.size() > kKeptBlocks || k.bytes > kKeptBytes) {
+        cudaFreeAsync(k.blocks.front().second, currentCudaStream());
+        k.bytes -= k.blocks.front().first;
+        k.blocks.erase(k.blocks.begin());
+    }
 }
 #endif
 
@@ -152,6 +211,8 @@ void* deviceAllocate(Device d, std::size_t bytes) {
     }
     requireDevice(d);
 #if defined(RIME_HAS_CUDA)
+    const std::size_t size = blockSize(bytes);
+    if (void* kept = takeKeptBlock(size)) return kept;
     // Stream-ordered allocation from the device's pool, which keeps what is freed: the solvers
     // make and drop scratch buffers every substep, and cudaMalloc costs tens of microseconds
     // while cudaFree waits for the whole device. Allocated and freed on the current stream
@@ -169,21 +230,23 @@ void* deviceAllocate(Device d, std::size_t bytes) {
     }();
     (void)poolKept;
     void* p = nullptr;
-    RIME_CUDA_CALL(cudaMallocAsync(&p, bytes, currentCudaStream()));
+    RIME_CUDA_CALL(cudaMallocAsync(&p, size, currentCudaStream()));
     return p;
 #else
     return nullptr;
 #endif
 }
 
-void deviceDeallocate(Device d, void* ptr) noexcept {
+void deviceDeallocate(Device d, void* ptr, std::size_t bytes) noexcept {
     if (!ptr) return;
     if (d == Device::Cpu) {
         std::free(ptr);
         return;
     }
 #if defined(RIME_HAS_CUDA)
-    cudaFreeAsync(ptr, currentCudaStream());
+    keepBlock(ptr, blockSize(bytes));
+#else
+    (void)bytes;
 #endif
 }
 

@@ -11,7 +11,8 @@
 namespace rime::core {
 
 void* deviceAllocate(Device d, std::size_t bytes);
-void deviceDeallocate(Device d, void* ptr) noexcept;
+// `bytes`: what deviceAllocate was asked for (CUDA keeps freed blocks by size for reuse).
+void deviceDeallocate(Device d, void* ptr, std::size_t bytes) noexcept;
 
 // Copies `bytes` from `src` (resident on `srcDevice`) to `dst` (on `dstDevice`).
 void deviceCopy(void* dst, Device dstDevice, const void* src, Device srcDevice,

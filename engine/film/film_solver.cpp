@@ -488,8 +488,10 @@ void validate(const FilmSetup& s) {
 
 FilmSolver::FilmSolver(core::Device device, FilmSetup setup)
     : mDevice(device), mSetup(std::move(setup)), mP(mSetup.params), mE(SetKind::E, device),
-      mL(SetKind::L, device), mEGrid(device), mLGrid(device), mESave(SetKind::E, device),
-      mLSave(SetKind::L, device), mPhases(device), mReadback(device, 1) {
+      mL(SetKind::L, device), mEGrid(device), mLGrid(device),
+      mSaved{{ParticleSet(SetKind::E, device), ParticleSet(SetKind::L, device)},
+             {ParticleSet(SetKind::E, device), ParticleSet(SetKind::L, device)}},
+      mPhases(device), mReadback(device, 1) {
     validate(mSetup);
     const FilmSetup& s = mSetup;
     // Both sets on the same analytic surface with exact normals; areas from the density.
@@ -904,9 +906,12 @@ StepLimits FilmSolver::limits() const {
     return limitsFrom(host);
 }
 
-FilmSolver::Readback FilmSolver::readBack(double dt, bool guardScans) {
+FilmSolver::Readback FilmSolver::readBack(double dt, bool guardScans, int saveSlot) {
     Readback* r = mReadback.data();
-    queueLimitInputs(r, guardScans);
+    if (saveSlot >= 0)
+        core::concurrently(mDevice, {[&] { queueLimitInputs(r, guardScans); }, [&] { queueSave(saveSlot); }});
+    else
+        queueLimitInputs(r, guardScans);
     Readback host;
     core::deviceCopy(&host, core::Device::Cpu, r, mDevice, sizeof(host));  // the substep's one wait
     mMaxDilation = host.maxDilation;
@@ -916,18 +921,21 @@ FilmSolver::Readback FilmSolver::readBack(double dt, bool guardScans) {
     return host;
 }
 
-void FilmSolver::saveState() {
-    mE.copyTo(mESave);
-    mL.copyTo(mLSave);
-    mGasVolumeSave = mGasVolume;
-    mMaxDilationSave = mMaxDilation;
+void FilmSolver::queueSave(int slot) {
+    mE.copyTo(mSaved[slot].e);
+    mL.copyTo(mSaved[slot].l);
 }
 
-void FilmSolver::restoreState() {
-    mE = mESave.to(mDevice);
-    mL = mLSave.to(mDevice);
-    mGasVolume = mGasVolumeSave;
-    mMaxDilation = mMaxDilationSave;
+void FilmSolver::saveHostState(int slot) {
+    mSaved[slot].gasVolume = mGasVolume;
+    mSaved[slot].maxDilation = mMaxDilation;
+}
+
+void FilmSolver::restoreState(int slot) {
+    mE = mSaved[slot].e.to(mDevice);
+    mL = mSaved[slot].l.to(mDevice);
+    mGasVolume = mSaved[slot].gasVolume;
+    mMaxDilation = mSaved[slot].maxDilation;
     updateSurface();
 }
 
@@ -968,6 +976,10 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
     // The limits of the next substep, from the last substep's read-back (none at first and after
     // a restore: then limits() measures them, one more wait).
     std::optional<StepLimits> next;
+    // Whether mSaved[mSaveSlot] holds the state now (the end of this call's last accepted
+    // substep, or what a restore put back); at the call's start it is re-saved, since the state
+    // may have been changed from outside since.
+    bool saved = false;
     while (mTime < target) {
         const double remaining = target - mTime;
         mPhases.restart();
@@ -987,11 +999,15 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
             reduce(m.str());
             continue;
         }
-        if (mSetup.guard) saveState();
+        if (mSetup.guard && !saved) {
+            queueSave(mSaveSlot);
+            saveHostState(mSaveSlot);
+            saved = true;
+        }
         mPhases.mark("guard: save state");
         runSubstep(dt);
         // Every check's scan and the next limits stay on the device; one copy reads them all.
-        const Readback scan = readBack(dt, mSetup.guard);
+        const Readback scan = readBack(dt, mSetup.guard, mSetup.guard ? 1 - mSaveSlot : -1);
         mPhases.mark("read back");
         if (mSetup.guard) {
             std::string failure;
@@ -1040,10 +1056,13 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
             }
             mPhases.mark("guard: checks");
             if (!failure.empty()) {
-                restoreState();
+                restoreState(mSaveSlot);  // the slot still holds what is now the state
                 reduce(failure);
                 continue;
             }
+            // The end state saved beside the read-back is the next substep's start.
+            mSaveSlot = 1 - mSaveSlot;
+            saveHostState(mSaveSlot);
         }
         next = limitsFrom(scan);
         failuresInARow = 0;

@@ -166,13 +166,16 @@ private:
     void runSubstep(double dt);  // queues the substep; reads nothing back
     // The one wait of a substep: settles mMaxDilation, mGasVolume and the solves' results (dt:
     // the substep's).
-    Readback readBack(double dt, bool guardScans);
+    // saveSlot >= 0: the guard's copy of the substep's end state into that slot is queued
+    // beside the limits, so the GPU copies while the host waits.
+    Readback readBack(double dt, bool guardScans, int saveSlot = -1);
     // The next substep's limits into *r, and with guardScans the guard's scans (nothing waits).
     void queueLimitInputs(Readback* r, bool guardScans) const;
     StepLimits limitsFrom(const Readback& r) const;
     void updateSurface();
-    void saveState();
-    void restoreState();
+    void queueSave(int slot);  // E and L into mSaved[slot] (device copies; nothing waits)
+    void saveHostState(int slot);
+    void restoreState(int slot);
     std::string guardMessage(const GuardFinding& f, bool onE, double dt) const;
     double maxParticleSpeed() const;  // m/s, over E and L
 
@@ -207,9 +210,14 @@ private:
     uint64_t mStep = 0;
     int mReductions = 0;
     KrylovResult mLastSolve, mLastCapillarySolve;
-    // Guard checkpoint.
-    ParticleSet mESave, mLSave;
-    double mGasVolumeSave = 0, mMaxDilationSave = 0;
+    // The guard's saved states: mSaved[mSaveSlot] is the start of the substep being taken; the
+    // other receives its end (advanceTo), the next substep's start once it is accepted.
+    struct SavedState {
+        ParticleSet e, l;
+        double gasVolume = 0, maxDilation = 0;
+    };
+    SavedState mSaved[2];
+    int mSaveSlot = 0;
     core::PhaseTimer mPhases;
     core::Buffer<Readback> mReadback;  // one, on the device
 };

@@ -72,9 +72,56 @@ T cubExclusiveScan(const T* in, T* out, int64_t n) {
     return static_cast<T>(host[0] + host[1]);
 }
 
+// Inputs up to this many elements are scanned by one block of kSmallScanThreads: one launch,
+// where CUB takes two and queries the device on the host each call (at 20k L a substep scans
+// four such lists, each between the GPU's kernels and the host's next wait).
+constexpr int kSmallScanThreads = 1024;
+constexpr int64_t kSmallScan = int64_t(kSmallScanThreads) * 64;
+
+// Each thread sums a contiguous chunk, the block scans those sums (warp shuffles, then the
+// warps' totals), and each thread rescans its chunk from its prefix. In place is allowed: a
+// thread reads each element of its chunk before it writes it, and no other thread touches it.
+template <typename T>
+__global__ void smallExclusiveScanKernel(const T* in, T* out, int64_t n) {
+    awaitPredecessor();
+    __shared__ T warpTotals[kSmallScanThreads / 32];
+    const int t = static_cast<int>(threadIdx.x), lane = t % 32, warp = t / 32;
+    const int64_t chunk = (n + kSmallScanThreads - 1) / kSmallScanThreads;
+    const int64_t begin = t * chunk, end = begin + chunk < n ? begin + chunk : n;
+    T sum = 0;
+    for (int64_t i = begin; i < end; ++i) sum += in[i];
+    T inclusive = sum;  // within the warp
+    for (int offset = 1; offset < 32; offset *= 2) {
+        const T other = __shfl_up_sync(0xffffffffu, inclusive, offset);
+        if (lane >= offset) inclusive += other;
+    }
+    if (lane == 31) warpTotals[warp] = inclusive;
+    __syncthreads();
+    if (warp == 0) {
+        T total = warpTotals[lane];
+        for (int offset = 1; offset < 32; offset *= 2) {
+            const T other = __shfl_up_sync(0xffffffffu, total, offset);
+            if (lane >= offset) total += other;
+        }
+        warpTotals[lane] = total;  // inclusive over warps 0..lane
+    }
+    __syncthreads();
+    T prefix = inclusive - sum + (warp > 0 ? warpTotals[warp - 1] : T(0));
+    for (int64_t i = begin; i < end; ++i) {
+        const T v = in[i];
+        out[i] = prefix;
+        prefix += v;
+    }
+}
+
 template <typename T>
 void cubExclusiveScanOnDevice(const T* in, T* out, int64_t n) {
     if (n <= 0) return;
+    if (n <= kSmallScan) {
+        RIME_CUDA_CHECK(launchKernel(smallExclusiveScanKernel<T>, 1, kSmallScanThreads, {}, in, out, n));
+        RIME_CUDA_DEBUG_SYNC();
+        return;
+    }
     std::size_t tempBytes = 0;
     RIME_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(nullptr, tempBytes, in, out, n));
     ScratchLease scratch(tempBytes);
