@@ -219,19 +219,85 @@ double maxSpeed(core::Device d, const Vec3f* v, int64_t n) {
     return core::readBack<double>(d, [&](double* out) { maxSpeedInto(d, v, n, out); });
 }
 
-// max sqrt(2 gamma / m) over E, left on the device at *out.
-void maxCapillarySpeedInto(core::Device d, const ParticleSet& e, const float* conc, FilmParams p, double* out) {
+// The step limits' three maxima: E's and L's speeds and E's capillary speed sqrt(2 gamma / m),
+// in one pass over max(E, L) indices, left on the device. Maxima are exact in any order (MaxD
+// keeps a NaN), so these are the values of three separate reductions, for one launch.
+struct Speeds {
+    double e = 0, l = 0, capillary = 0;
+};
+struct MaxSpeeds {
+    RIME_XPU_INLINE Speeds operator()(const Speeds& a, const Speeds& b) const {
+        const MaxD m;
+        return {m(a.e, b.e), m(a.l, b.l), m(a.capillary, b.capillary)};
+    }
+};
+
+void limitSpeedsInto(core::Device d, const ParticleSet& e, const ParticleSet& l, const float* conc, FilmParams p,
+                     double* speedE, double* speedL, double* capillary) {
+    const Vec3f* ve = e.data<Attr::Velocity>();
+    const Vec3f* vl = l.data<Attr::Velocity>();
     const float* eta = e.data<Attr::Thickness>();
     const float* T = e.data<Attr::Temperature>();
+    const int64_t ne = e.size(), nl = l.size();
     const double sR = p.marangoniScale * p.gasConstant, air = p.airDensity * p.airAddedMassLength;
-    core::ReduceInto(
-        d, e.size(), 0.0,
-        RIME_XPU_LAMBDA(int64_t i)->double {
-            const double g = surfaceTension(p.surfaceTension0, sR, T[i], conc[i]);
-            const double m = p.density * eta[i] + air;
-            return g > 0.0 && m > 0.0 ? sqrt(2.0 * g / m) : 0.0;
+    core::ReduceThen(
+        d, ne > nl ? ne : nl, Speeds{},
+        RIME_XPU_LAMBDA(int64_t i)->Speeds {
+            Speeds s;
+            if (i < ne) {
+                s.e = length(ve[i]);
+                const double g = surfaceTension(p.surfaceTension0, sR, T[i], conc[i]);
+                const double m = p.density * eta[i] + air;
+                s.capillary = g > 0.0 && m > 0.0 ? sqrt(2.0 * g / m) : 0.0;
+            }
+            if (i < nl) s.l = length(vl[i]);
+            return s;
         },
-        MaxD{}, out);
+        MaxSpeeds{},
+        RIME_XPU_LAMBDA(const Speeds& s) {
+            *speedE = s.e;
+            *speedL = s.l;
+            *capillary = s.capillary;
+        });
+}
+
+// The guard's three scans in one pass over max(L, E) indices: L's and E's particle checks
+// (ParticleCheck) and the lowest E index whose EOS surface tension is not positive, each -1
+// for none. Minima, exact in any order: the values of scanParticles twice and
+// firstNonPositiveTensionInto.
+struct Faults {
+    int64_t l = ParticleCheck::kNone, e = ParticleCheck::kNone, tension = ParticleCheck::kNone;
+};
+struct FirstFaults {
+    RIME_XPU_INLINE Faults operator()(const Faults& a, const Faults& b) const {
+        return {a.l < b.l ? a.l : b.l, a.e < b.e ? a.e : b.e, a.tension < b.tension ? a.tension : b.tension};
+    }
+};
+
+void guardScansInto(core::Device d, const ParticleCheck lCheck, int64_t nl, const ParticleCheck eCheck,
+                    const ParticleSet& e, const float* conc, FilmParams p, int64_t* lFault, int64_t* eFault,
+                    int64_t* tension) {
+    const float* T = e.data<Attr::Temperature>();
+    const double sR = p.marangoniScale * p.gasConstant;
+    const int64_t ne = e.size();
+    constexpr int64_t none = ParticleCheck::kNone;
+    core::ReduceThen(
+        d, ne > nl ? ne : nl, Faults{},
+        RIME_XPU_LAMBDA(int64_t i)->Faults {
+            Faults f;
+            if (i < nl) f.l = lCheck.fault(i);
+            if (i < ne) {
+                f.e = eCheck.fault(i);
+                if (!(surfaceTension(p.surfaceTension0, sR, T[i], conc[i]) > 0.0)) f.tension = i;
+            }
+            return f;
+        },
+        FirstFaults{},
+        RIME_XPU_LAMBDA(const Faults& f) {
+            *lFault = f.l == none ? -1 : f.l;
+            *eFault = f.e == none ? -1 : f.e;
+            *tension = f.tension == none ? -1 : f.tension;
+        });
 }
 
 // The lowest E index whose EOS surface tension is not positive (too hot or too much surfactant
@@ -741,7 +807,9 @@ void FilmSolver::updateSurface() {
                                }});
         mPhases.mark("E pair table, capillary Jacobian");
     };
-    core::concurrently(d, {geometry, volumeAndMomentum, shepard});
+    // The branches' host code runs in this order, and their kernels start as it queues them:
+    // the longest chain first.
+    core::concurrently(d, {volumeAndMomentum, geometry, shepard});
     film_solver_kernels::finishSplat(d, mE, mEVolume.data(), mScratch.data(), mESplatThickness.data());
     film_solver_kernels::lAreas(d, mL);
     mPhases.mark("L -> E splat");
@@ -865,9 +933,8 @@ void FilmSolver::runSubstep(double dt) {
 void FilmSolver::queueLimitInputs(Readback* r, bool guardScans) const {
     // Independent reductions into distinct fields of *r, in three branches.
     auto speeds = [&] {
-        film_solver_kernels::maxSpeedInto(mDevice, mE.data<Attr::Velocity>(), mE.size(), &r->speedE);
-        film_solver_kernels::maxSpeedInto(mDevice, mL.data<Attr::Velocity>(), mL.size(), &r->speedL);
-        film_solver_kernels::maxCapillarySpeedInto(mDevice, mE, mEConcentration.data(), mP, &r->capillarySpeed);
+        film_solver_kernels::limitSpeedsInto(mDevice, mE, mL, mEConcentration.data(), mP, &r->speedE, &r->speedL,
+                                             &r->capillarySpeed);
     };
     auto definiteness = [&] {
         const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
@@ -876,13 +943,16 @@ void FilmSolver::queueLimitInputs(Readback* r, bool guardScans) const {
     };
     auto scans = [&] {
         if (!guardScans) return;
-        // L first: it is the material set, where a bad value starts (E's fields are averages of
-        // L's and would name a neighbour of the culprit).
-        scanParticles(mDevice, mL.span<Attr::Position>(), mL.span<Attr::Velocity>(), mL.span<Attr::Thickness>(),
-                      mWeightSums.span(), mP, &r->lFault);
-        scanParticles(mDevice, mE.span<Attr::Position>(), mE.span<Attr::Velocity>(), mE.span<Attr::Thickness>(), {},
-                      mP, &r->eFault);
-        film_solver_kernels::firstNonPositiveTensionInto(mDevice, mE, mEConcentration.data(), mP, &r->tension);
+        // L's check is reported first: it is the material set, where a bad value starts (E's
+        // fields are averages of L's and would name a neighbour of the culprit).
+        film_solver_kernels::guardScansInto(
+            mDevice,
+            ParticleCheck::of(mL.span<Attr::Position>(), mL.span<Attr::Velocity>(), mL.span<Attr::Thickness>(),
+                              mWeightSums.span(), mP),
+            mL.size(),
+            ParticleCheck::of(mE.span<Attr::Position>(), mE.span<Attr::Velocity>(), mE.span<Attr::Thickness>(), {},
+                              mP),
+            mE, mEConcentration.data(), mP, &r->lFault, &r->eFault, &r->tension);
     };
     core::concurrently(mDevice, {speeds, definiteness, scans});
 }

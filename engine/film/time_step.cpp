@@ -50,37 +50,28 @@ double landingSubstep(double remaining, double limit) {
     return remaining / count;
 }
 
-namespace {
-
-// Codes, in the order the guard reports them for one particle.
-enum : int64_t { kPosition = 1, kVelocity, kSpeed, kThickness, kOrphan };
-
-RIME_XPU_INLINE bool finite3(const Vec3f& v) { return v.x - v.x == 0.0f && v.y - v.y == 0.0f && v.z - v.z == 0.0f; }
-
-}  // namespace
+ParticleCheck ParticleCheck::of(core::Span<const Vec3f> position, core::Span<const Vec3f> velocity,
+                                core::Span<const float> thickness, core::Span<const float> weightSums,
+                                const FilmParams& p) {
+    const int64_t n = position.size();
+    ParticleCheck c;
+    c.x = position.data();
+    c.v = velocity.data();
+    c.eta = thickness.size() == n ? thickness.data() : nullptr;
+    c.S = weightSums.size() == n ? weightSums.data() : nullptr;
+    c.vmax2 = static_cast<float>(p.maxSpeed * p.maxSpeed);
+    c.etaLo = static_cast<float>(p.minThickness);
+    c.etaHi = static_cast<float>(p.maxThickness);
+    return c;
+}
 
 void scanParticles(core::Device d, core::Span<const Vec3f> position, core::Span<const Vec3f> velocity,
                    core::Span<const float> thickness, core::Span<const float> weightSums, const FilmParams& p,
                    int64_t* fault) {
-    const int64_t n = position.size();
-    const Vec3f* x = position.data();
-    const Vec3f* v = velocity.data();
-    const float* eta = thickness.size() == n ? thickness.data() : nullptr;
-    const float* S = weightSums.size() == n ? weightSums.data() : nullptr;
-    const float vmax2 = static_cast<float>(p.maxSpeed * p.maxSpeed);
-    const float etaLo = static_cast<float>(p.minThickness), etaHi = static_cast<float>(p.maxThickness);
-    const int64_t none = std::numeric_limits<int64_t>::max();
+    const ParticleCheck check = ParticleCheck::of(position, velocity, thickness, weightSums, p);
+    constexpr int64_t none = ParticleCheck::kNone;
     core::ReduceThen(
-        d, n, none,
-        RIME_XPU_LAMBDA(int64_t i)->int64_t {
-            int64_t code = 0;
-            if (!finite3(x[i])) code = kPosition;
-            else if (!finite3(v[i])) code = kVelocity;
-            else if (!(dot(v[i], v[i]) <= vmax2)) code = kSpeed;
-            else if (eta && !(eta[i] >= etaLo && eta[i] <= etaHi)) code = kThickness;
-            else if (S && !(S[i] > 0.0f)) code = kOrphan;
-            return code ? i * 8 + code : none;
-        },
+        d, position.size(), none, RIME_XPU_LAMBDA(int64_t i)->int64_t { return check.fault(i); },
         RIME_XPU_LAMBDA(int64_t a, int64_t b)->int64_t { return a < b ? a : b; },
         RIME_XPU_LAMBDA(int64_t first) { *fault = first == none ? -1 : first; });
 }
@@ -100,22 +91,22 @@ GuardFinding describeFault(core::Device d, int64_t fault, core::Span<const Vec3f
     Vec3f vec{};
     float f = 0.0f;
     switch (code) {
-        case kPosition:
+        case ParticleCheck::kPosition:
             g.quantity = "position";
             fetch(position.data(), vec);
             g.value = vec.x + vec.y + vec.z;
             break;
-        case kVelocity:
+        case ParticleCheck::kVelocity:
             g.quantity = "velocity";
             fetch(velocity.data(), vec);
             g.value = vec.x + vec.y + vec.z;
             break;
-        case kSpeed:
+        case ParticleCheck::kSpeed:
             g.quantity = "speed";
             fetch(velocity.data(), vec);
             g.value = length(vec);
             break;
-        case kThickness:
+        case ParticleCheck::kThickness:
             g.quantity = "thickness";
             fetch(thickness.data(), f);
             g.value = f;

@@ -22,6 +22,7 @@
 #include "core/device.h"
 #include "core/span.h"
 #include "core/vec.h"
+#include "core/xpu.h"
 #include "film/film_params.h"
 
 namespace rime::film {
@@ -66,6 +67,37 @@ struct GuardFinding {
 void scanParticles(core::Device d, core::Span<const core::Vec3f> position, core::Span<const core::Vec3f> velocity,
                    core::Span<const float> thickness, core::Span<const float> weightSums, const FilmParams& p,
                    int64_t* fault);
+
+// scanParticles' check of one particle, for scans that fold it with others in one pass.
+struct ParticleCheck {
+    // Codes, in the order the guard reports them for one particle.
+    enum : int64_t { kPosition = 1, kVelocity, kSpeed, kThickness, kOrphan };
+    static constexpr int64_t kNone = INT64_MAX;
+
+    const core::Vec3f* x = nullptr;
+    const core::Vec3f* v = nullptr;
+    const float* eta = nullptr;  // null: not checked
+    const float* S = nullptr;    // null: not checked
+    float vmax2 = 0, etaLo = 0, etaHi = 0;
+
+    static ParticleCheck of(core::Span<const core::Vec3f> position, core::Span<const core::Vec3f> velocity,
+                            core::Span<const float> thickness, core::Span<const float> weightSums,
+                            const FilmParams& p);
+
+    // Particle i's fault code i * 8 + code, or kNone.
+    RIME_XPU_INLINE int64_t fault(int64_t i) const {
+        int64_t code = 0;
+        if (!finite3(x[i])) code = kPosition;
+        else if (!finite3(v[i])) code = kVelocity;
+        else if (!(dot(v[i], v[i]) <= vmax2)) code = kSpeed;
+        else if (eta && !(eta[i] >= etaLo && eta[i] <= etaHi)) code = kThickness;
+        else if (S && !(S[i] > 0.0f)) code = kOrphan;
+        return code ? i * 8 + code : kNone;
+    }
+    RIME_XPU_INLINE static bool finite3(const core::Vec3f& w) {
+        return w.x - w.x == 0.0f && w.y - w.y == 0.0f && w.z - w.z == 0.0f;
+    }
+};
 GuardFinding describeFault(core::Device d, int64_t fault, core::Span<const core::Vec3f> position,
                            core::Span<const core::Vec3f> velocity, core::Span<const float> thickness,
                            core::Span<const float> weightSums);

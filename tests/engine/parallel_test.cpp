@@ -541,13 +541,13 @@ TEST_P(ParallelTest, ExclusiveScanUint64) {
 }
 
 // The scan that leaves its total on the device: ExclusiveScan's values, and with a trailing
-// zero the total in the last slot. Also at the edges of CUDA's one-block scan (1 024 threads,
-// up to 64 elements each, then CUB).
+// zero the total in the last slot. Also about the edges of CUDA's one-block scan (up to 32 768
+// elements, in 32-element tiles, then CUB).
 TEST_P(ParallelTest, ExclusiveScanOnDeviceMatchesExclusiveScan) {
     const Device d = GetParam();
     RIME_REQUIRE_DEVICE(d);
     std::vector<int64_t> sizes = sizesFor(d);
-    for (const int64_t n : {1023, 1024, 1025, 20000, 65534, 65535, 65536, 70000}) sizes.push_back(n);
+    for (const int64_t n : {31, 32, 33, 1023, 1024, 20000, 32766, 32767, 32768, 40000}) sizes.push_back(n);
     for (const int64_t n : sizes) {
         SCOPED_TRACE("n=" + std::to_string(n));
         std::vector<uint64_t> in = scanInput<uint64_t>(n, 11);

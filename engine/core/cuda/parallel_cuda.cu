@@ -76,26 +76,26 @@ T cubExclusiveScan(const T* in, T* out, int64_t n) {
 // where CUB takes two and queries the device on the host each call (at 20k L a substep scans
 // four such lists, each between the GPU's kernels and the host's next wait).
 constexpr int kSmallScanThreads = 1024;
-constexpr int64_t kSmallScan = int64_t(kSmallScanThreads) * 64;
+constexpr int64_t kSmallScan = 32768;
 
-// Each thread sums a contiguous chunk, the block scans those sums (warp shuffles, then the
-// warps' totals), and each thread rescans its chunk from its prefix. In place is allowed: a
-// thread reads each element of its chunk before it writes it, and no other thread touches it.
+// Warp w owns a contiguous range of 32-element tiles, so that its lanes load coalesced.
+// Pass 1 sums each warp's range, the block scans the warp totals, and pass 2 scans each tile
+// with shuffles from the running carry, four tiles' loads in flight at once. In place is
+// allowed: every element is read (pass 1, then its own lane in pass 2) before it is written,
+// and the warps' ranges are disjoint.
 template <typename T>
 __global__ void smallExclusiveScanKernel(const T* in, T* out, int64_t n) {
     awaitPredecessor();
-    __shared__ T warpTotals[kSmallScanThreads / 32];
-    const int t = static_cast<int>(threadIdx.x), lane = t % 32, warp = t / 32;
-    const int64_t chunk = (n + kSmallScanThreads - 1) / kSmallScanThreads;
-    const int64_t begin = t * chunk, end = begin + chunk < n ? begin + chunk : n;
+    constexpr int kWarps = kSmallScanThreads / 32, kBatch = 4;
+    __shared__ T warpTotals[kWarps];
+    const int lane = static_cast<int>(threadIdx.x) % 32, warp = static_cast<int>(threadIdx.x) / 32;
+    const int64_t tiles = (n + 31) / 32, perWarp = (tiles + kWarps - 1) / kWarps;
+    const int64_t begin = warp * perWarp * 32, end = begin + perWarp * 32 < n ? begin + perWarp * 32 : n;
     T sum = 0;
-    for (int64_t i = begin; i < end; ++i) sum += in[i];
-    T inclusive = sum;  // within the warp
-    for (int offset = 1; offset < 32; offset *= 2) {
-        const T other = __shfl_up_sync(0xffffffffu, inclusive, offset);
-        if (lane >= offset) inclusive += other;
-    }
-    if (lane == 31) warpTotals[warp] = inclusive;
+#pragma unroll 4
+    for (int64_t i = begin + lane; i < end; i += 32) sum += in[i];
+    for (int offset = 16; offset > 0; offset /= 2) sum += __shfl_xor_sync(0xffffffffu, sum, offset);
+    if (lane == 0) warpTotals[warp] = sum;
     __syncthreads();
     if (warp == 0) {
         T total = warpTotals[lane];
@@ -106,11 +106,25 @@ __global__ void smallExclusiveScanKernel(const T* in, T* out, int64_t n) {
         warpTotals[lane] = total;  // inclusive over warps 0..lane
     }
     __syncthreads();
-    T prefix = inclusive - sum + (warp > 0 ? warpTotals[warp - 1] : T(0));
-    for (int64_t i = begin; i < end; ++i) {
-        const T v = in[i];
-        out[i] = prefix;
-        prefix += v;
+    T carry = warp > 0 ? warpTotals[warp - 1] : T(0);
+    for (int64_t base = begin; base < end; base += 32 * kBatch) {
+        T v[kBatch];
+#pragma unroll
+        for (int b = 0; b < kBatch; ++b) {
+            const int64_t i = base + 32 * b + lane;
+            v[b] = i < end ? in[i] : T(0);
+        }
+#pragma unroll
+        for (int b = 0; b < kBatch; ++b) {
+            T x = v[b];
+            for (int offset = 1; offset < 32; offset *= 2) {
+                const T other = __shfl_up_sync(0xffffffffu, x, offset);
+                if (lane >= offset) x += other;
+            }
+            const int64_t i = base + 32 * b + lane;
+            if (i < end) out[i] = carry + x - v[b];
+            carry += __shfl_sync(0xffffffffu, x, 31);
+        }
     }
 }
 
