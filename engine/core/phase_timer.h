@@ -1,7 +1,9 @@
 // Wall time per named phase of a repeated computation (the film substep's stages), for the
 // benchmarks' breakdowns. Disabled (the default) it costs one branch per mark. Enabled, every
 // mark waits for the device first, so the phases are timed honestly but the whole runs
-// slower: never leave it on in a timing of the whole.
+// slower: never leave it on in a timing of the whole. Marks inside core::concurrently's
+// branches wait for the whole device as well, so an enabled timer charges each branch its own
+// cost, as if the branches ran one after another.
 #pragma once
 
 #include <chrono>

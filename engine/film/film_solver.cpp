@@ -759,11 +759,12 @@ void FilmSolver::updateSurface() {
     const float h = static_cast<float>(mH);
     // The three lists depend on the positions alone: searched together, they cost one wait for
     // their sizes instead of three.
-    core::concurrently(d, {[&] { mEGrid.build(mE.span<Attr::Position>(), h); },
-                           [&] { mLGrid.build(mL.span<Attr::Position>(), h); }});
-    const NeighborQuery lists[] = {{&mEGrid, mE.span<Attr::Position>(), h, &mESelf},
+    core::concurrently(d, {[&] { mLGrid.build(mL.span<Attr::Position>(), h); },
+                           [&] { mEGrid.build(mE.span<Attr::Position>(), h); }});
+    // Searched side by side, queued longest first: E among L (~800 a row), L among E, E among E.
+    const NeighborQuery lists[] = {{&mLGrid, mE.span<Attr::Position>(), h, &mEToL},
                                    {&mEGrid, mL.span<Attr::Position>(), h, &mLToE},
-                                   {&mLGrid, mE.span<Attr::Position>(), h, &mEToL}};
+                                   {&mEGrid, mE.span<Attr::Position>(), h, &mESelf}};
     findNeighbors(lists);
     mPhases.mark("neighbour lists");
     // E's geometry (E among E), the two splats and the Shepard averages (E among L) write
@@ -780,6 +781,7 @@ void FilmSolver::updateSurface() {
                                    splatMomentumApic(d, mE, mL, mEToL, mWeightSums.span(), mScratch.span(),
                                                      mP.affineSplat);
                                }});
+        mPhases.mark("L -> E splat");
     };
     auto shepard = [&] {
         // Concentrations on E are Shepard averages of L's (exact for constants also at open edges,
@@ -791,6 +793,7 @@ void FilmSolver::updateSurface() {
             {mL.span<Attr::Temperature>(), static_cast<float>(mP.ambientTemperature), mE.span<Attr::Temperature>()},
         };
         interpolateShepard(d, mE.span<Attr::Position>(), mL.span<Attr::Position>(), mEToL, fields, 3);
+        mPhases.mark("L -> E Shepard averages");
     };
     // With the geometry, what the next substep's solves read of it (their first kernels then
     // need nothing the host must queue at the substep's start).
@@ -812,7 +815,7 @@ void FilmSolver::updateSurface() {
     core::concurrently(d, {volumeAndMomentum, geometry, shepard});
     film_solver_kernels::finishSplat(d, mE, mEVolume.data(), mScratch.data(), mESplatThickness.data());
     film_solver_kernels::lAreas(d, mL);
-    mPhases.mark("L -> E splat");
+    mPhases.mark("L -> E finish, L areas");
 }
 
 void FilmSolver::substep(double dt) {
@@ -878,12 +881,12 @@ void FilmSolver::runSubstep(double dt) {
             std::swap(mUt, mScratch);
         }
         if (pins) film_solver_kernels::pinVec(d, ne, mEPinned.data(), mUt.data());
+        mPhases.mark("tangential (eq. 9, eq. 1)");
     };
     // The tangential branch first: it is the longer (the solve), and its kernels are queued
     // while the normal branch's are, so the sooner it starts the sooner both end.
     core::concurrently(d, {tangentialDynamics, normalDynamics});
     film_solver_kernels::composeVelocity(d, mE, mVnSmooth.data(), mUt.data());
-    mPhases.mark("tangential (eq. 9, eq. 1)");
     // 3. E -> L, and L's thickness and temperature.
     gatherApic(d, mE, mL, mLToE);
     if (pins) {
