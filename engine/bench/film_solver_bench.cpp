@@ -141,7 +141,7 @@ void BM_FilmSurfactantSolve(benchmark::State& state, Device d) {
         iterations += last.iterations;
     });
     state.counters["E"] = static_cast<double>(n);
-    state.counters["pairs/row"] = static_cast<double>(self.pairCount()) / static_cast<double>(n);
+    state.counters["pairs/row"] = static_cast<double>(self.exactPairCount()) / static_cast<double>(n);
     state.counters["iterations"] = last.iterations;
     state.counters["residual"] = last.residual;
     // The whole solve's time (its set-up and true residual included) over its iterations.

@@ -5,9 +5,8 @@
 #include <cstring>
 #include <exception>
 #include <mutex>
-#include <sstream>
 
-#include "error.h"
+#include "device.h"
 
 #if defined(RIME_HAS_CUDA)
 #include <cuda_runtime_api.h>
@@ -25,13 +24,7 @@ std::atomic<bool> gConcurrent{[] {
 thread_local int tSlot = 0;
 
 #if defined(RIME_HAS_CUDA)
-void check(cudaError_t e, const char* call, const char* file, int line) {
-    if (e == cudaSuccess) return;
-    std::ostringstream s;
-    s << call << " failed at " << file << ":" << line << ": " << cudaGetErrorString(e);
-    throw CudaError(s.str());
-}
-#define RIME_CUDA_CALL(x) check((x), #x, __FILE__, __LINE__)
+#define RIME_CUDA_CALL(x) RIME_CUDA_HOST_CALL(x)
 
 // A slot's stream and its two events: `fork` marks where a concurrently() called on this slot
 // began, `done` where the branch this slot ran ended. Made on first use, never destroyed (a

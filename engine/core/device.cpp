@@ -28,13 +28,7 @@ namespace rime::core {
 namespace {
 
 #if defined(RIME_HAS_CUDA)
-void check(cudaError_t e, const char* call, const char* file, int line) {
-    if (e == cudaSuccess) return;
-    std::ostringstream s;
-    s << call << " failed at " << file << ":" << line << ": " << cudaGetErrorString(e);
-    throw CudaError(s.str());
-}
-#define RIME_CUDA_CALL(x) check((x), #x, __FILE__, __LINE__)
+#define RIME_CUDA_CALL(x) RIME_CUDA_HOST_CALL(x)
 
 cudaMemcpyKind copyKind(Device dst, Device src) {
     if (dst == Device::Cuda && src == Device::Cuda) return cudaMemcpyDeviceToDevice;
@@ -256,6 +250,18 @@ std::atomic<uint64_t> gLaunches{0}, gHostWaits{0};
 
 CudaTraffic cudaTraffic() {
     return {gLaunches.load(std::memory_order_relaxed), gHostWaits.load(std::memory_order_relaxed)};
+}
+
+void detail::checkCudaStatus(int status, const char* call, const char* file, int line) {
+    if (status == 0) return;
+    std::ostringstream s;
+    s << call << " failed at " << file << ":" << line << ": ";
+#if defined(RIME_HAS_CUDA)
+    s << cudaGetErrorString(static_cast<cudaError_t>(status));
+#else
+    s << "CUDA error " << status;
+#endif
+    throw CudaError(s.str());
 }
 
 void detail::countLaunch() { gLaunches.fetch_add(1, std::memory_order_relaxed); }

@@ -48,6 +48,11 @@ CudaTraffic cudaTraffic();
 namespace detail {
 void countLaunch();
 void countHostWait();
+// Throws CudaError naming the call and where it was made unless `status` (a cudaError_t) is
+// cudaSuccess; for host files that call the CUDA runtime directly (RIME_CUDA_HOST_CALL).
+void checkCudaStatus(int status, const char* call, const char* file, int line);
 }  // namespace detail
+
+#define RIME_CUDA_HOST_CALL(x) ::rime::core::detail::checkCudaStatus(static_cast<int>(x), #x, __FILE__, __LINE__)
 
 }  // namespace rime::core

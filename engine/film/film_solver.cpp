@@ -746,15 +746,20 @@ void FilmSolver::restore(const std::byte* bytes, std::size_t size) {
     mGasConstant = gasConstant;
     mGasVolume = gasVolume;
     mMaxDilation = maxDilation;
+    rederiveSurface();
+}
+
+void FilmSolver::rederiveSurface() {
     // Re-derive the neighbourhoods and transfers, but keep E's velocity as saved: updateSurface
     // recomposes it from its normal part and L's splat, which is idempotent only to rounding
-    // (the splat's tangential part has a ~1e-9 normal component in float).
+    // (the splat's tangential part has a ~1e-9 normal component in float). Everything else it
+    // derives is a function of the positions and L's fields, so the state is the saved one.
     core::Buffer<Vec3f> velocity = mE.buffer<Attr::Velocity>().to(mDevice);
     updateSurface();
     mE.buffer<Attr::Velocity>() = std::move(velocity);
 }
 
-void FilmSolver::updateSurface() {
+void FilmSolver::updateSurface(bool deferLists) {
     const core::Device d = mDevice;
     const float h = static_cast<float>(mH);
     // The three lists depend on the positions alone: searched together, they cost one wait for
@@ -762,10 +767,12 @@ void FilmSolver::updateSurface() {
     core::concurrently(d, {[&] { mLGrid.build(mL.span<Attr::Position>(), h); },
                            [&] { mEGrid.build(mE.span<Attr::Position>(), h); }});
     // Searched side by side, queued longest first: E among L (~800 a row), L among E, E among E.
-    const NeighborQuery lists[] = {{&mLGrid, mE.span<Attr::Position>(), h, &mEToL},
-                                   {&mEGrid, mL.span<Attr::Position>(), h, &mLToE},
-                                   {&mEGrid, mE.span<Attr::Position>(), h, &mESelf}};
-    findNeighbors(lists);
+    const double slack = mSetup.listRoomSlack;
+    const NeighborQuery lists[] = {{&mLGrid, mE.span<Attr::Position>(), h, &mEToL, slack},
+                                   {&mEGrid, mL.span<Attr::Position>(), h, &mLToE, slack},
+                                   {&mEGrid, mE.span<Attr::Position>(), h, &mESelf, slack}};
+    for (int q = 0; q < 3; ++q) mListOrder[q] = lists[q].out;
+    mListsPending = findNeighbors(lists, deferLists ? &mReadback.data()->lists : nullptr);
     mPhases.mark("neighbour lists");
     // E's geometry (E among E), the two splats and the Shepard averages (E among L) write
     // disjoint fields and read positions and L's fields: side by side, since each is a warp per
@@ -823,7 +830,7 @@ void FilmSolver::substep(double dt) {
     readBack(dt, false);
 }
 
-void FilmSolver::runSubstep(double dt) {
+void FilmSolver::runSubstep(double dt, bool deferLists) {
     const core::Device d = mDevice;
     Readback* back = mReadback.data();
     const int64_t ne = mE.size();
@@ -929,7 +936,7 @@ void FilmSolver::runSubstep(double dt) {
             }});
     std::swap(mE.buffer<Attr::Position>(), mScratch);
     // 5. Geometry and L -> E of the new state.
-    updateSurface();
+    updateSurface(deferLists);
     mLastDt = dt;
 }
 
@@ -1009,7 +1016,7 @@ void FilmSolver::restoreState(int slot) {
     mL = mSaved[slot].l.to(mDevice);
     mGasVolume = mSaved[slot].gasVolume;
     mMaxDilation = mSaved[slot].maxDilation;
-    updateSurface();
+    rederiveSurface();
 }
 
 std::string FilmSolver::guardMessage(const GuardFinding& f, bool onE, double dt) const {
@@ -1053,6 +1060,10 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
     // substep, or what a restore put back); at the call's start it is re-saved, since the state
     // may have been changed from outside since.
     bool saved = false;
+    // Deferred lists (FilmSetup::deferListSizes) need the guard's saved state to redo a substep
+    // whose lists outgrew their room; that redo builds its lists the waiting way.
+    const bool mayDefer = mSetup.deferListSizes && mSetup.guard && mDevice == core::Device::Cuda;
+    bool waitForLists = false;
     while (mTime < target) {
         const double remaining = target - mTime;
         mPhases.restart();
@@ -1078,10 +1089,23 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
             saved = true;
         }
         mPhases.mark("guard: save state");
-        runSubstep(dt);
+        runSubstep(dt, mayDefer && !waitForLists);
         // Every check's scan and the next limits stay on the device; one copy reads them all.
         const Readback scan = readBack(dt, mSetup.guard, mSetup.guard ? 1 - mSaveSlot : -1);
         mPhases.mark("read back");
+        if (mListsPending) {
+            // Before the guard's checks: everything since the lists were built read them.
+            mListsPending = false;
+            bool outgrew = false;
+            for (int q = 0; q < 3; ++q) outgrew = settleDeferred(*mListOrder[q], scan.lists, q) || outgrew;
+            if (outgrew) {
+                ++mListRebuilds;
+                restoreState(mSaveSlot);
+                waitForLists = true;
+                continue;
+            }
+        }
+        waitForLists = false;
         if (mSetup.guard) {
             std::string failure;
             GuardFinding f = describeFault(mDevice, scan.lFault, mL.span<Attr::Position>(), mL.span<Attr::Velocity>(),

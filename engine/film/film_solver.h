@@ -79,6 +79,15 @@ struct FilmSetup {
     double initialExcessPressure = std::numeric_limits<double>::quiet_NaN();
     double timeStep = 0;  // s; 0 = from the stability limits; > 0 forces it (the guard may cut it)
     bool guard = true;
+    // CUDA with the guard on: the neighbour lists built at a substep's end wait for nothing;
+    // their sizes come with the substep's one read-back, and a substep in which a list's row
+    // outgrew its room is redone with lists that wait (docs/film-dynamics.md, *Deferred list
+    // sizes*). The lists, and so every result, are the same either way.
+    bool deferListSizes = true;
+    // The lists' padded room a row: the last build's longest row times (1 + listRoomSlack),
+    // plus 8. A row that outgrows it costs a second search (a waiting build) or a redone
+    // substep (a deferred one). Tests set it negative to make that happen.
+    double listRoomSlack = 0.125;
 };
 
 struct FilmDiagnostics {
@@ -114,6 +123,8 @@ public:
     double time() const { return mTime; }
     uint64_t steps() const { return mStep; }
     int guardReductions() const { return mReductions; }
+    // Substeps redone because a deferred neighbour list outgrew its room (FilmSetup::deferListSizes).
+    int listRebuilds() const { return mListRebuilds; }
     // The guard's current cut of the substep (1: none; halved per failure, doubled back after
     // each 10 accepted substeps).
     double guardStepScale() const { return mDtScale; }
@@ -162,8 +173,11 @@ private:
         int64_t lFault = -1, eFault = -1, tension = -1;
         KrylovOutcome surfactantSolve, capillarySolve;  // eq. (9)'s and the implicit capillary step's
         core::Vec3f drift{};  // E's mean velocity (advectE reads it on the device)
+        ListSizes lists;      // a deferred batch's sizes (updateSurface(true))
     };
-    void runSubstep(double dt);  // queues the substep; reads nothing back
+    // Queues the substep; reads nothing back. deferLists: its closing lists wait for nothing
+    // (their sizes come with the read-back; mListsPending).
+    void runSubstep(double dt, bool deferLists = false);
     // The one wait of a substep: settles mMaxDilation, mGasVolume and the solves' results (dt:
     // the substep's).
     // saveSlot >= 0: the guard's copy of the substep's end state into that slot is queued
@@ -172,7 +186,8 @@ private:
     // The next substep's limits into *r, and with guardScans the guard's scans (nothing waits).
     void queueLimitInputs(Readback* r, bool guardScans) const;
     StepLimits limitsFrom(const Readback& r) const;
-    void updateSurface();
+    void updateSurface(bool deferLists = false);
+    void rederiveSurface();  // updateSurface on a restored state, E's velocity kept
     void queueSave(int slot);  // E and L into mSaved[slot] (device copies; nothing waits)
     void saveHostState(int slot);
     void restoreState(int slot);
@@ -209,6 +224,11 @@ private:
     uint64_t mDtScaleStep = 0;  // mStep at the guard's last cut or undo of one
     uint64_t mStep = 0;
     int mReductions = 0;
+    int mListRebuilds = 0;
+    // After a deferred list build (updateSurface(true)): the lists in their batch order, to be
+    // settled with the read-back's sizes.
+    bool mListsPending = false;
+    Neighborhood* mListOrder[3] = {};
     KrylovResult mLastSolve, mLastCapillarySolve;
     // The guard's saved states: mSaved[mSaveSlot] is the start of the substep being taken; the
     // other receives its end (advanceTo), the next substep's start once it is accepted.

@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/concurrent.h"
+#include "core/memory.h"
 #include "core/parallel.h"
 #include "core/warp.h"
 
@@ -65,13 +66,20 @@ void searchNeighbors(core::Device dev, const spatial::HashGridView grid, SearchM
 }
 
 // The padded lists packed into compressed rows (every count <= capacity).
+void clampCounts(core::Device dev, int64_t n, uint32_t capacity, uint64_t* counts) {
+    core::ParallelFor(dev, n, RIME_XPU_LAMBDA(int64_t i) {
+        if (counts[i] > capacity) counts[i] = capacity;
+    });
+}
+
+// Entries past `room` are dropped (a safeguard: a deferred build's clamped rows stay inside it).
 void packPadded(core::Device dev, int64_t n, uint32_t capacity, const uint64_t* offsets, const uint32_t* padded,
-                uint32_t* indices) {
+                uint32_t* indices, uint64_t room) {
     core::ParallelFor(dev, n * capacity, RIME_XPU_LAMBDA(int64_t s) {
         const int64_t i = s / capacity;
         const uint64_t rank = static_cast<uint64_t>(s % capacity);
-        const uint64_t begin = offsets[i];
-        if (begin + rank < offsets[i + 1]) indices[begin + rank] = padded[s];
+        const uint64_t at = offsets[i] + rank;
+        if (at < offsets[i + 1] && at < room) indices[at] = padded[s];
     });
 }
 
@@ -142,36 +150,44 @@ void largestCounts(core::Device dev, const ListCounts lists, int64_t count, uint
 // otherwise take ~0.8 GB of scratch.
 constexpr int64_t kMaxPaddedEntries = int64_t(1) << 26;
 
-// The padded pass's room per target: the last build's largest list and some slack; 0 (two
-// passes) without one.
-uint32_t paddedCapacity(const Neighborhood& last, int64_t n) {
+// The padded pass's room per target: the last build's largest list and some slack (by
+// default largest + floor(largest / 8) + 8); 0 (two passes) without one.
+uint32_t paddedCapacity(const Neighborhood& last, int64_t n, double slack) {
     if (last.largestList == 0 || last.targetCount() != n) return 0;
-    const uint64_t capacity = last.largestList + last.largestList / 8 + 8;
+    const double room = static_cast<double>(last.largestList) * (1.0 + slack) + 8.0;
+    if (!(room >= 1.0)) return 1;
+    const uint64_t capacity = static_cast<uint64_t>(room);
     if (capacity > 0xFFFFFFFFull || static_cast<int64_t>(capacity) * n > kMaxPaddedEntries) return 0;
     return static_cast<uint32_t>(capacity);
 }
 
 }  // namespace
 
-void findNeighbors(std::span<const NeighborQuery> queries) {
+bool findNeighbors(std::span<const NeighborQuery> queries, ListSizes* deferTo) {
     const int64_t count = static_cast<int64_t>(queries.size());
-    if (count == 0) return;
+    if (count == 0) return false;
     if (count > kMaxNeighborQueries) throw Error("film neighbourhood: too many lists in one batch");
     const core::Device dev = queries[0].sourceGrid->device();
     // Where the last build of a list says how long its rows get, one search counts and stores
-    // them at once (padded rows, packed after the wait); otherwise, or where a row outgrew the
+    // them at once (padded rows, packed after the scans); otherwise, or where a row outgrew the
     // room, the count and the fill are two searches. The lists are the same either way.
     SearchMode modes[kMaxNeighborQueries];
     uint32_t capacity[kMaxNeighborQueries] = {};
-    core::Buffer<uint64_t> sizes(dev, 2 * kMaxNeighborQueries);  // totals, then largest counts
     ListEnds ends;
     ListCounts counts;
+    bool deferred = deferTo != nullptr;
     for (int64_t q = 0; q < count; ++q) {
         const NeighborQuery& query = queries[q];
         if (!(query.radius > 0.0f)) throw InputError("film neighbourhood: radius must be positive");
         if (query.sourceGrid->device() != dev) throw Error("film neighbourhood: the lists of one batch differ in device");
-        counts.first[q + 1] = counts.first[q] + query.targets.size();
+        const int64_t n = query.targets.size();
+        counts.first[q + 1] = counts.first[q] + n;
+        capacity[q] = paddedCapacity(*query.out, n, query.roomSlack);
+        if (capacity[q] == 0) deferred = false;
     }
+    // Where the sizes go: the caller's (deferred) or this call's, read back below.
+    core::Buffer<ListSizes> local(dev, deferred ? 0 : 1);
+    ListSizes* sizes = deferred ? deferTo : local.data();
     // The lists' searches side by side (each writes its own list; a 1 200-row search is a
     // fraction of the GPU), as are their scans and packs below.
     core::concurrentlyFor(dev, count, [&](int64_t q) {
@@ -179,7 +195,6 @@ void findNeighbors(std::span<const NeighborQuery> queries) {
         const spatial::HashGridView grid = query.sourceGrid->view();
         const int64_t n = query.targets.size();
         Neighborhood& nb = *query.out;
-        capacity[q] = paddedCapacity(nb, n);
         nb.radius = query.radius;
         nb.offsets = core::Buffer<uint64_t>(dev, n + 1);
         modes[q] = modeFor(dev, grid, n);
@@ -190,32 +205,63 @@ void findNeighbors(std::span<const NeighborQuery> queries) {
         counts.counts[q] = nb.offsets.data();
     });
     // Every list's longest row (before the scans turn the counts into offsets), then the scans.
-    largestCounts(dev, counts, count, sizes.data() + kMaxNeighborQueries);
+    largestCounts(dev, counts, count, sizes->largest);
     core::concurrentlyFor(dev, count, [&](int64_t q) {
         const int64_t n = queries[q].targets.size();
         Neighborhood& nb = *queries[q].out;
+        // Deferred: the rows as stored, at most `capacity` each, so that a list whose row
+        // outgrew its room still stays inside its allocation until the caller rebuilds it (the
+        // longest counts above are the true ones).
+        if (deferred) clampCounts(dev, n, capacity[q], nb.offsets.data());
         core::ExclusiveScanOnDevice(dev, nb.offsets.data(), nb.offsets.data(), n + 1);
         ends.at[q] = nb.offsets.data() + n;
+        if (!deferred) return;
+        // Room for the padded rows' entries: the rows' sum is at most that unless one outgrew it.
+        const int64_t room = n * static_cast<int64_t>(capacity[q]);
+        nb.indices = core::Buffer<uint32_t>(dev, room);
+        nb.deferredRoom = capacity[q];
+        packPadded(dev, n, capacity[q], nb.offsets.data(), nb.padded.data(), nb.indices.data(),
+                   static_cast<uint64_t>(room));
     });
+    gatherTotals(dev, ends, count, sizes->total);
+    if (deferred) return true;
     // The one wait: every list's size (to allocate its indices) and its longest row.
-    gatherTotals(dev, ends, count, sizes.data());
-    uint64_t host[2 * kMaxNeighborQueries];
-    core::deviceCopy(host, core::Device::Cpu, sizes.data(), dev, sizeof(host));
+    ListSizes host;
+    core::deviceCopy(&host, core::Device::Cpu, sizes, dev, sizeof(host));
     for (int64_t q = 0; q < count; ++q)
-        if (host[q] > 0xFFFFFFFFull) throw InputError("film neighbourhood: more than 2^32 pairs");
+        if (host.total[q] > 0xFFFFFFFFull) throw InputError("film neighbourhood: more than 2^32 pairs");
     core::concurrentlyFor(dev, count, [&](int64_t q) {
         const NeighborQuery& query = queries[q];
-        const uint64_t total = host[q], largest = host[kMaxNeighborQueries + q];
+        const uint64_t total = host.total[q], largest = host.largest[q];
         Neighborhood& nb = *query.out;
         nb.largestList = largest;
+        nb.deferredRoom = 0;
         nb.indices = core::Buffer<uint32_t>(dev, static_cast<int64_t>(total));
         const int64_t n = query.targets.size();
         if (capacity[q] > 0 && largest <= capacity[q])
-            packPadded(dev, n, capacity[q], nb.offsets.data(), nb.padded.data(), nb.indices.data());
+            packPadded(dev, n, capacity[q], nb.offsets.data(), nb.padded.data(), nb.indices.data(), total);
         else
             fillNeighbors(dev, query.sourceGrid->view(), modes[q], query.targets.data(), n, query.radius,
                           nb.offsets.data(), nb.indices.data());
     });
+    return false;
+}
+
+void findNeighbors(std::span<const NeighborQuery> queries) { findNeighbors(queries, nullptr); }
+
+bool settleDeferred(Neighborhood& nb, const ListSizes& sizes, int q) {
+    nb.largestList = sizes.largest[q];
+    const bool outgrew = nb.largestList > nb.deferredRoom;
+    nb.deferredRoom = 0;
+    return outgrew;
+}
+
+int64_t Neighborhood::exactPairCount() const {
+    const int64_t n = targetCount();
+    if (n == 0) return 0;
+    uint64_t total = 0;
+    core::deviceCopy(&total, core::Device::Cpu, offsets.data() + n, offsets.device(), sizeof(total));
+    return static_cast<int64_t>(total);
 }
 
 Neighborhood findNeighbors(const spatial::HashGrid& sourceGrid, core::Span<const Vec3f> targets, float radius) {

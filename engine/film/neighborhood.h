@@ -34,13 +34,17 @@ struct Neighborhood {
     core::Buffer<uint32_t> indices;
     float radius = 0.0f;
     uint64_t largestList = 0;  // the longest row (sizes the next build's single search pass)
+    uint32_t deferredRoom = 0;  // a deferred build's room a row, until settled (0: none pending)
     core::Buffer<uint32_t> padded;  // that pass's rows, kept for the next build (no allocation,
                                     // and on the CPU no page faults, per build)
     NeighborView view() const {
         return {offsets.data(), indices.data(), offsets.size() > 0 ? offsets.size() - 1 : 0, indices.size()};
     }
     int64_t targetCount() const { return offsets.size() > 0 ? offsets.size() - 1 : 0; }
+    // The entries' room: the count, except after a deferred build (an upper bound there).
     int64_t pairCount() const { return indices.size(); }
+    // The count itself, offsets[targets] read back (one wait).
+    int64_t exactPairCount() const;
 };
 
 // At most this many targets, CUDA gives each target a warp (the neighbour search here, the pair
@@ -69,11 +73,30 @@ struct NeighborQuery {
     core::Span<const core::Vec3f> targets;
     float radius = 0.0f;
     Neighborhood* out = nullptr;
+    // The padded rows' room: the last build's longest row times (1 + roomSlack), plus 8.
+    double roomSlack = 0.125;
 };
 inline constexpr int kMaxNeighborQueries = 4;
 
 // Up to kMaxNeighborQueries lists, each the same as findNeighbors', with one wait for the device
 // (the host learns all their sizes in one copy) instead of one each. All on one device.
+//
+// With `deferTo` (device memory), where every list has a previous build to size its rows' room,
+// nothing waits: each list's indices get room for the previous longest row plus slack in every
+// row (pairCount() is that bound), and the batch's sizes are left at *deferTo for the caller's
+// own read-back. The lists are the waiting form's, entry for entry, unless a row outgrew its
+// room; settleDeferred() says so once the sizes are read, and the caller must then rebuild (the
+// waiting form) before trusting anything computed from them. Returns whether it deferred (false:
+// some list had no previous build, and the batch waited).
+struct ListSizes {
+    uint64_t total[kMaxNeighborQueries] = {};
+    uint64_t largest[kMaxNeighborQueries] = {};
+};
+bool findNeighbors(std::span<const NeighborQuery> queries, ListSizes* deferTo);
 void findNeighbors(std::span<const NeighborQuery> queries);
+
+// After a deferred batch, with its sizes read back: records list q's longest row (the next
+// build's room) and returns whether a row outgrew the room it was built with.
+bool settleDeferred(Neighborhood& nb, const ListSizes& sizes, int q);
 
 }  // namespace rime::film

@@ -777,13 +777,8 @@ Snapshot run(Device d, int steps, Scene scene = Scene::Sphere, bool perturbed = 
 
 using rime::film::testing::sameBits;
 
-// 5 substeps of `scene` with 1 and with 2 threads: the same bits in every field.
-void expectThreadCountIndependent(Scene scene, bool multigrid) {
-    rime::core::setThreadCount(1);
-    const Snapshot a = run(Device::Cpu, 5, scene, false, multigrid);
-    rime::core::setThreadCount(2);
-    const Snapshot b = run(Device::Cpu, 5, scene, false, multigrid);
-    rime::core::setThreadCount(0);
+// The same bits in every field.
+void expectSameBits(const Snapshot& a, const Snapshot& b) {
     EXPECT_TRUE(sameBits(a.eP, b.eP));
     EXPECT_TRUE(sameBits(a.eV, b.eV));
     EXPECT_TRUE(sameBits(a.lP, b.lP));
@@ -792,6 +787,16 @@ void expectThreadCountIndependent(Scene scene, bool multigrid) {
     EXPECT_TRUE(sameBits(a.lEta, b.lEta));
     EXPECT_TRUE(sameBits(a.eEta, b.eEta));
     EXPECT_EQ(a.pressure, b.pressure);
+}
+
+// 5 substeps of `scene` with 1 and with 2 threads.
+void expectThreadCountIndependent(Scene scene, bool multigrid) {
+    rime::core::setThreadCount(1);
+    const Snapshot a = run(Device::Cpu, 5, scene, false, multigrid);
+    rime::core::setThreadCount(2);
+    const Snapshot b = run(Device::Cpu, 5, scene, false, multigrid);
+    rime::core::setThreadCount(0);
+    expectSameBits(a, b);
 }
 
 // Every scene.
@@ -823,16 +828,40 @@ TEST_P(FilmSolverConcurrencyTest, BranchesGiveTheBitsOfOneStreamOnEveryScene) {
         const Snapshot a = run(GetParam(), 12, scene);
         rime::core::setConcurrentBranches(true);
         const Snapshot b = run(GetParam(), 12, scene);
-        EXPECT_TRUE(sameBits(a.eP, b.eP));
-        EXPECT_TRUE(sameBits(a.eV, b.eV));
-        EXPECT_TRUE(sameBits(a.lP, b.lP));
-        EXPECT_TRUE(sameBits(a.lV, b.lV));
-        EXPECT_TRUE(sameBits(a.lN, b.lN));
-        EXPECT_TRUE(sameBits(a.lEta, b.lEta));
-        EXPECT_TRUE(sameBits(a.eEta, b.eEta));
-        EXPECT_EQ(a.pressure, b.pressure);
+        expectSameBits(a, b);
     }
     rime::core::setConcurrentBranches(before);
+}
+
+// Deferred list sizes (FilmSetup::deferListSizes; CUDA with the guard): the lists, and so the
+// bits, of lists that wait. Also when every deferred build outgrows its room
+// (listRoomSlack -0.9), so that every substep is redone with waiting lists, which then take the
+// second search.
+TEST_P(FilmSolverConcurrencyTest, DeferredListSizesGiveTheBitsOfWaitingOnes) {
+    RIME_REQUIRE_DEVICE(GetParam());
+    if (GetParam() == Device::Cpu) GTEST_SKIP() << "the CPU's lists always wait (a wait costs it nothing)";
+    for (const Scene scene : kScenes) {
+        SCOPED_TRACE(sceneName(scene));
+        auto runFor = [&](bool defer, double slack, int* rebuilds) {
+            FilmSetup setup = sceneSetup(scene);
+            setup.deferListSizes = defer;
+            setup.listRoomSlack = slack;
+            FilmSolver f(GetParam(), setup);
+            f.advanceTo(2.0 / 30.0);
+            *rebuilds = f.listRebuilds();
+            return snapshotOf(f);
+        };
+        int waiting = 0, deferred = 0, outgrown = 0;
+        const Snapshot a = runFor(false, 0.125, &waiting);
+        const Snapshot b = runFor(true, 0.125, &deferred);
+        const Snapshot c = runFor(true, -0.9, &outgrown);
+        std::printf("  %s: substeps redone for outgrown lists: %d (default room), %d (room -90 %%)\n",
+                    sceneName(scene), deferred, outgrown);
+        EXPECT_EQ(waiting, 0);
+        EXPECT_GT(outgrown, 0);
+        expectSameBits(a, b);
+        expectSameBits(a, c);
+    }
 }
 
 RIME_INSTANTIATE_DEVICES(FilmSolverConcurrencyTest);
