@@ -140,6 +140,9 @@ void concurrently(Device d, std::span<const FunctionRef<void()>> branches) {
         releaseSlot(slots[i]);
     }
     if (failure) std::rethrow_exception(failure);
+#else
+    // A build without CUDA: in order (the branches' CUDA primitives then say they are missing).
+    for (const FunctionRef<void()>& branch : branches) branch();
 #endif
 }
 

@@ -256,13 +256,14 @@ bool settleDeferred(Neighborhood& nb, const ListSizes& sizes, int q) {
     return outgrew;
 }
 
-int64_t Neighborhood::exactPairCount() const {
-    const int64_t n = targetCount();
-    if (n == 0) return 0;
+int64_t rowsTotal(const core::Buffer<uint64_t>& offsets) {
+    if (offsets.size() < 2) return 0;
     uint64_t total = 0;
-    core::deviceCopy(&total, core::Device::Cpu, offsets.data() + n, offsets.device(), sizeof(total));
+    core::deviceCopy(&total, core::Device::Cpu, offsets.data() + offsets.size() - 1, offsets.device(), sizeof(total));
     return static_cast<int64_t>(total);
 }
+
+int64_t Neighborhood::exactPairCount() const { return rowsTotal(offsets); }
 
 Neighborhood findNeighbors(const spatial::HashGrid& sourceGrid, core::Span<const Vec3f> targets, float radius) {
     Neighborhood nb;

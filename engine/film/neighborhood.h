@@ -29,6 +29,9 @@ struct NeighborView {
     RIME_XPU_INLINE uint64_t end(int64_t i) const { return offsets[i + 1]; }
 };
 
+// The entry count of compressed rows: offsets' last element, read back (one wait); 0 for none.
+int64_t rowsTotal(const core::Buffer<uint64_t>& offsets);
+
 struct Neighborhood {
     core::Buffer<uint64_t> offsets;
     core::Buffer<uint32_t> indices;

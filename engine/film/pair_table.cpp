@@ -1,7 +1,6 @@
 // Compiled by nvcc in CUDA builds (every film/*.cpp is an XPU source).
 #include "film/pair_table.h"
 
-#include "core/memory.h"
 #include "core/parallel.h"
 #include "core/warp.h"
 
@@ -89,12 +88,6 @@ PairTable::PairTable(core::Device device, const OperatorContext& c) {
               mLapWeight.data());
 }
 
-int64_t PairTable::pairCount() const {
-    const int64_t n = targetCount();
-    if (n == 0) return 0;
-    uint64_t total = 0;
-    core::deviceCopy(&total, core::Device::Cpu, mOffsets.data() + n, mOffsets.device(), sizeof(total));
-    return static_cast<int64_t>(total);
-}
+int64_t PairTable::pairCount() const { return rowsTotal(mOffsets); }
 
 }  // namespace rime::film
