@@ -21,10 +21,12 @@ std::atomic<bool> gConcurrent{[] {
     return !(v && std::strcmp(v, "0") == 0);
 }()};
 
+// The slot this thread queues on, and that slot's stream (nullptr: the legacy default stream):
+// read on every launch, allocation and copy, so kept here rather than looked up.
 thread_local int tSlot = 0;
+thread_local CUstream_st* tStream = nullptr;
 
 #if defined(RIME_HAS_CUDA)
-#define RIME_CUDA_CALL(x) RIME_CUDA_HOST_CALL(x)
 
 // A slot's stream and its two events: `fork` marks where a concurrently() called on this slot
 // began, `done` where the branch this slot ran ended. Made on first use, never destroyed (a
@@ -39,8 +41,8 @@ std::mutex gSlotsMutex;
 Slot gSlots[detail::kStreamSlots];
 
 void makeEvents(Slot& s) {
-    if (!s.fork) RIME_CUDA_CALL(cudaEventCreateWithFlags(&s.fork, cudaEventDisableTiming));
-    if (!s.done) RIME_CUDA_CALL(cudaEventCreateWithFlags(&s.done, cudaEventDisableTiming));
+    if (!s.fork) RIME_CUDA_HOST_CALL(cudaEventCreateWithFlags(&s.fork, cudaEventDisableTiming));
+    if (!s.done) RIME_CUDA_HOST_CALL(cudaEventCreateWithFlags(&s.done, cudaEventDisableTiming));
 }
 
 // The slot this thread queues on, with its events made.
@@ -59,7 +61,7 @@ int acquireSlot() {
         if (s.busy) continue;
         // Non-blocking: the legacy default stream's work must not wait for it implicitly (that
         // would serialise the branches again); the joins are explicit.
-        if (!s.stream) RIME_CUDA_CALL(cudaStreamCreateWithFlags(&s.stream, cudaStreamNonBlocking));
+        if (!s.stream) RIME_CUDA_HOST_CALL(cudaStreamCreateWithFlags(&s.stream, cudaStreamNonBlocking));
         makeEvents(s);
         s.busy = true;
         return i;
@@ -75,8 +77,15 @@ void releaseSlot(int i) {
 // Restores the thread's slot however the branch ends.
 struct OnSlot {
     int previous;
-    explicit OnSlot(int slot) : previous(tSlot) { tSlot = slot; }
-    ~OnSlot() { tSlot = previous; }
+    CUstream_st* previousStream;
+    explicit OnSlot(int slot) : previous(tSlot), previousStream(tStream) {
+        tSlot = slot;
+        tStream = gSlots[slot].stream;  // made before the branch runs (acquireSlot), never changed
+    }
+    ~OnSlot() {
+        tSlot = previous;
+        tStream = previousStream;
+    }
 };
 #endif
 
@@ -87,15 +96,7 @@ void setConcurrentBranches(bool on) { gConcurrent.store(on, std::memory_order_re
 
 int detail::currentStreamSlot() { return tSlot; }
 
-CUstream_st* detail::currentStream() {
-#if defined(RIME_HAS_CUDA)
-    if (tSlot == 0) return nullptr;
-    std::lock_guard<std::mutex> lock(gSlotsMutex);
-    return gSlots[tSlot].stream;
-#else
-    return nullptr;
-#endif
-}
+CUstream_st* detail::currentStream() { return tStream; }
 
 void concurrently(Device d, std::span<const FunctionRef<void()>> branches) {
     const bool fork = d == Device::Cuda && branches.size() > 1 && concurrentBranches();
@@ -110,11 +111,11 @@ void concurrently(Device d, std::span<const FunctionRef<void()>> branches) {
     int sides = 0;
     // Every side stream waits for the fork before any branch is queued: a branch on the parent
     // stream may itself fork and so record the parent's event again.
-    RIME_CUDA_CALL(cudaEventRecord(p.fork, p.stream));
+    RIME_CUDA_HOST_CALL(cudaEventRecord(p.fork, p.stream));
     for (size_t b = 1; b < branches.size() && sides < detail::kStreamSlots; ++b) {
         const int s = acquireSlot();
         if (s < 0) break;
-        RIME_CUDA_CALL(cudaStreamWaitEvent(gSlots[s].stream, p.fork, 0));
+        RIME_CUDA_HOST_CALL(cudaStreamWaitEvent(gSlots[s].stream, p.fork, 0));
         slots[sides++] = s;
     }
     std::exception_ptr failure;
@@ -132,11 +133,11 @@ void concurrently(Device d, std::span<const FunctionRef<void()>> branches) {
                 failure = std::current_exception();
             }
         }
-        if (slot != parent) RIME_CUDA_CALL(cudaEventRecord(gSlots[slot].done, gSlots[slot].stream));
+        if (slot != parent) RIME_CUDA_HOST_CALL(cudaEventRecord(gSlots[slot].done, gSlots[slot].stream));
     }
     // The join: later work on the parent's stream waits for every branch.
     for (int i = 0; i < sides; ++i) {
-        RIME_CUDA_CALL(cudaStreamWaitEvent(p.stream, gSlots[slots[i]].done, 0));
+        RIME_CUDA_HOST_CALL(cudaStreamWaitEvent(p.stream, gSlots[slots[i]].done, 0));
         releaseSlot(slots[i]);
     }
     if (failure) std::rethrow_exception(failure);

@@ -28,7 +28,6 @@ namespace rime::core {
 namespace {
 
 #if defined(RIME_HAS_CUDA)
-#define RIME_CUDA_CALL(x) RIME_CUDA_HOST_CALL(x)
 
 cudaMemcpyKind copyKind(Device dst, Device src) {
     if (dst == Device::Cuda && src == Device::Cuda) return cudaMemcpyDeviceToDevice;
@@ -224,7 +223,7 @@ void* deviceAllocate(Device d, std::size_t bytes) {
     }();
     (void)poolKept;
     void* p = nullptr;
-    RIME_CUDA_CALL(cudaMallocAsync(&p, size, currentCudaStream()));
+    RIME_CUDA_HOST_CALL(cudaMallocAsync(&p, size, currentCudaStream()));
     return p;
 #else
     return nullptr;
@@ -279,13 +278,13 @@ void deviceCopy(void* dst, Device dstDevice, const void* src, Device srcDevice,
     if (dstDevice == Device::Cpu) detail::countHostWait();
     const cudaStream_t stream = detail::currentStream();
     if (!stream) {
-        RIME_CUDA_CALL(cudaMemcpy(dst, src, bytes, copyKind(dstDevice, srcDevice)));
+        RIME_CUDA_HOST_CALL(cudaMemcpy(dst, src, bytes, copyKind(dstDevice, srcDevice)));
         return;
     }
     // Inside a branch (concurrent.h): the branch's stream, waited for alone, as cudaMemcpy would
     // wait (device to device it does not).
-    RIME_CUDA_CALL(cudaMemcpyAsync(dst, src, bytes, copyKind(dstDevice, srcDevice), stream));
-    if (dstDevice == Device::Cpu || srcDevice == Device::Cpu) RIME_CUDA_CALL(cudaStreamSynchronize(stream));
+    RIME_CUDA_HOST_CALL(cudaMemcpyAsync(dst, src, bytes, copyKind(dstDevice, srcDevice), stream));
+    if (dstDevice == Device::Cpu || srcDevice == Device::Cpu) RIME_CUDA_HOST_CALL(cudaStreamSynchronize(stream));
 #else
     requireDevice(Device::Cuda);
 #endif
@@ -298,7 +297,7 @@ void deviceZero(Device d, void* ptr, std::size_t bytes) {
         return;
     }
 #if defined(RIME_HAS_CUDA)
-    RIME_CUDA_CALL(cudaMemsetAsync(ptr, 0, bytes, detail::currentStream()));
+    RIME_CUDA_HOST_CALL(cudaMemsetAsync(ptr, 0, bytes, detail::currentStream()));
 #else
     requireDevice(d);
 #endif
@@ -307,7 +306,7 @@ void deviceZero(Device d, void* ptr, std::size_t bytes) {
 void deviceSynchronize(Device d) {
     if (d == Device::Cpu) return;
 #if defined(RIME_HAS_CUDA)
-    RIME_CUDA_CALL(cudaDeviceSynchronize());
+    RIME_CUDA_HOST_CALL(cudaDeviceSynchronize());
 #endif
 }
 

@@ -763,15 +763,15 @@ void FilmSolver::updateSurface(bool deferLists) {
     const core::Device d = mDevice;
     const float h = static_cast<float>(mH);
     // The three lists depend on the positions alone: searched together, they cost one wait for
-    // their sizes instead of three.
+    // their sizes instead of three (deferred: none).
     core::concurrently(d, {[&] { mLGrid.build(mL.span<Attr::Position>(), h); },
                            [&] { mEGrid.build(mE.span<Attr::Position>(), h); }});
     // Searched side by side, queued longest first: E among L (~800 a row), L among E, E among E.
     const double slack = mSetup.listRoomSlack;
-    const NeighborQuery lists[] = {{&mLGrid, mE.span<Attr::Position>(), h, &mEToL, slack},
-                                   {&mEGrid, mL.span<Attr::Position>(), h, &mLToE, slack},
-                                   {&mEGrid, mE.span<Attr::Position>(), h, &mESelf, slack}};
-    for (int q = 0; q < 3; ++q) mListOrder[q] = lists[q].out;
+    const std::array<Neighborhood*, 3> out = listBatch();
+    const NeighborQuery lists[] = {{&mLGrid, mE.span<Attr::Position>(), h, out[0], slack},
+                                   {&mEGrid, mL.span<Attr::Position>(), h, out[1], slack},
+                                   {&mEGrid, mE.span<Attr::Position>(), h, out[2], slack}};
     mListsPending = findNeighbors(lists, deferLists ? &mReadback.data()->lists : nullptr);
     mPhases.mark("neighbour lists");
     // E's geometry (E among E), the two splats and the Shepard averages (E among L) write
@@ -1097,7 +1097,8 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
             // Before the guard's checks: everything since the lists were built read them.
             mListsPending = false;
             bool outgrew = false;
-            for (int q = 0; q < 3; ++q) outgrew = settleDeferred(*mListOrder[q], scan.lists, q) || outgrew;
+            const std::array<Neighborhood*, 3> batch = listBatch();
+            for (int q = 0; q < 3; ++q) outgrew = settleDeferred(*batch[q], scan.lists, q) || outgrew;
             if (outgrew) {
                 ++mListRebuilds;
                 restoreState(mSaveSlot);

@@ -27,6 +27,7 @@
 // bit-identical for any thread count).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <cstddef>
@@ -225,10 +226,11 @@ private:
     uint64_t mStep = 0;
     int mReductions = 0;
     int mListRebuilds = 0;
-    // After a deferred list build (updateSurface(true)): the lists in their batch order, to be
-    // settled with the read-back's sizes.
+    // After a deferred list build (updateSurface(true)): the lists are to be settled with the
+    // read-back's sizes (listBatch()'s order).
     bool mListsPending = false;
-    Neighborhood* mListOrder[3] = {};
+    // updateSurface's lists in their batch order: E among L, L among E, E among E.
+    std::array<Neighborhood*, 3> listBatch() { return {&mEToL, &mLToE, &mESelf}; }
     KrylovResult mLastSolve, mLastCapillarySolve;
     // The guard's saved states: mSaved[mSaveSlot] is the start of the substep being taken; the
     // other receives its end (advanceTo), the next substep's start once it is accepted.

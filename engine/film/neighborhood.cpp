@@ -72,14 +72,13 @@ void clampCounts(core::Device dev, int64_t n, uint32_t capacity, uint64_t* count
     });
 }
 
-// Entries past `room` are dropped (a safeguard: a deferred build's clamped rows stay inside it).
 void packPadded(core::Device dev, int64_t n, uint32_t capacity, const uint64_t* offsets, const uint32_t* padded,
-                uint32_t* indices, uint64_t room) {
+                uint32_t* indices) {
     core::ParallelFor(dev, n * capacity, RIME_XPU_LAMBDA(int64_t s) {
         const int64_t i = s / capacity;
         const uint64_t rank = static_cast<uint64_t>(s % capacity);
-        const uint64_t at = offsets[i] + rank;
-        if (at < offsets[i + 1] && at < room) indices[at] = padded[s];
+        const uint64_t begin = offsets[i];
+        if (begin + rank < offsets[i + 1]) indices[begin + rank] = padded[s];
     });
 }
 
@@ -216,12 +215,11 @@ bool findNeighbors(std::span<const NeighborQuery> queries, ListSizes* deferTo) {
         core::ExclusiveScanOnDevice(dev, nb.offsets.data(), nb.offsets.data(), n + 1);
         ends.at[q] = nb.offsets.data() + n;
         if (!deferred) return;
-        // Room for the padded rows' entries: the rows' sum is at most that unless one outgrew it.
+        // The clamped rows' entries fit n * capacity.
         const int64_t room = n * static_cast<int64_t>(capacity[q]);
         nb.indices = core::Buffer<uint32_t>(dev, room);
         nb.deferredRoom = capacity[q];
-        packPadded(dev, n, capacity[q], nb.offsets.data(), nb.padded.data(), nb.indices.data(),
-                   static_cast<uint64_t>(room));
+        packPadded(dev, n, capacity[q], nb.offsets.data(), nb.padded.data(), nb.indices.data());
     });
     gatherTotals(dev, ends, count, sizes->total);
     if (deferred) return true;
@@ -239,7 +237,7 @@ bool findNeighbors(std::span<const NeighborQuery> queries, ListSizes* deferTo) {
         nb.indices = core::Buffer<uint32_t>(dev, static_cast<int64_t>(total));
         const int64_t n = query.targets.size();
         if (capacity[q] > 0 && largest <= capacity[q])
-            packPadded(dev, n, capacity[q], nb.offsets.data(), nb.padded.data(), nb.indices.data(), total);
+            packPadded(dev, n, capacity[q], nb.offsets.data(), nb.padded.data(), nb.indices.data());
         else
             fillNeighbors(dev, query.sourceGrid->view(), modes[q], query.targets.data(), n, query.radius,
                           nb.offsets.data(), nb.indices.data());
