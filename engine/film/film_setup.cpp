@@ -26,6 +26,7 @@ using surface::Attr;
 using surface::computeAreas;
 using surface::findNeighbors;
 using surface::Neighborhood;
+using surface::OpenEdge;
 using surface::ParticleSet;
 using surface::sampleFibonacciEllipsoid;
 using surface::sampleFibonacciSphere;
@@ -295,11 +296,18 @@ FilmSolver::FilmSolver(core::Device device, FilmSetup setup)
     if (kind == ShapeKind::Catenoid) {
         mEPinned = ringMask(mE, g.center, g.halfHeight, 0.25 * eRow);
         mLPinned = ringMask(mL, g.center, g.halfHeight, 0.25 * lRow);
-        mEFrozen = ringMask(mE, g.center, g.halfHeight, mH);
+        mEFrozen = mEPinned.to(device);
+        mEdge.kind = OpenEdge::Kind::Rings;
+        mEdge.center = g.center;
+        mEdge.radius = g.radius;
+        mEdge.halfHeight = g.halfHeight;
     } else if (kind == ShapeKind::Dome) {
         mEPinned = footMask(mE, g.center, 0.25 * eRow);
         mLPinned = footMask(mL, g.center, 0.25 * lRow);
-        mEFrozen = footMask(mE, g.center, mH);
+        mEFrozen = mEPinned.to(device);
+        mEdge.kind = OpenEdge::Kind::Foot;
+        mEdge.center = g.center;
+        mEdge.radius = g.radius;
         mVolumeAboutCenter = true;
     } else if (kind == ShapeKind::Star) {
         // The frame's points lie on it and the lattice's at least half a lattice constant
@@ -307,16 +315,24 @@ FilmSolver::FilmSolver(core::Device device, FilmSetup setup)
         const FilmShape& star = s.shape;
         mEPinned = frameMask(mE, star, 0.25 * eRow);
         mLPinned = frameMask(mL, star, 0.25 * lRow);
-        mEFrozen = frameMask(mE, star, mH);
         const std::vector<Vec3d> corners = starFrameCorners(star);
-        FilmFrame frame;
-        frame.center = g.center;
-        for (int k = 0; k < FilmFrame::kCorners; ++k) {
-            frame.x[k] = static_cast<float>(corners[static_cast<size_t>(k)].x - g.center.x);
-            frame.y[k] = static_cast<float>(corners[static_cast<size_t>(k)].y - g.center.y);
+        {
+            // A tip's 36 degree wedge and its two images leave most of a point's support empty:
+            // the points within h of a tip keep their place, like the frame's.
+            const std::vector<Vec3f> P = mE.buffer<Attr::Position>().toHost();
+            std::vector<uint8_t> m = mEPinned.toHost();
+            for (size_t i = 0; i < P.size(); ++i)
+                for (size_t k = 0; k < corners.size(); k += 2)
+                    if (length(Vec3d{P[i].x, P[i].y, P[i].z} - corners[k]) < mH) m[i] = 1;
+            mEFrozen = core::Buffer<uint8_t>::fromHost(device, m);
         }
-        mFrame = frame;
-        mHasFrame = true;
+        // The wire: L is kept inside it, and images are taken across it.
+        mEdge.kind = OpenEdge::Kind::Frame;
+        mEdge.center = g.center;
+        for (int k = 0; k < OpenEdge::kCorners; ++k) {
+            mEdge.x[k] = static_cast<float>(corners[static_cast<size_t>(k)].x - g.center.x);
+            mEdge.y[k] = static_cast<float>(corners[static_cast<size_t>(k)].y - g.center.y);
+        }
     }
     mWeightSums = core::Buffer<float>(device, mL.size());
     mEVolume = core::Buffer<float>(device, ne);

@@ -45,6 +45,7 @@ using surface::interpolateShepard;
 using surface::Neighborhood;
 using surface::NeighborQuery;
 using surface::NeighborView;
+using surface::OpenEdge;
 using surface::PairTable;
 using surface::ParticleSet;
 using surface::projectOntoSurface;
@@ -61,6 +62,7 @@ using surface::splatMomentumApic;
 using surface::surfaceDivergence;
 using surface::transferWeightSums;
 using surface::updateGeometry;
+using surface::WireImages;
 
 using core::Vec3d;
 using core::Vec3f;
@@ -235,33 +237,17 @@ void pinVec(core::Device d, int64_t n, const uint8_t* pinned, Vec3f* v) {
 
 // Puts the free L particles that crossed a star's wire frame back onto it: the nearest point of
 // the outline in the frame's plane (z kept: at the wire the film is at z = center.z to within
-// the projection's residual). A particle beside the frame averages its velocity from the
-// inside only and keeps an outward part, so without this L leaks across the wire (up to one
-// L spacing in 36 frames; docs/design/film-star.md).
-void keepInsideFrame(core::Device d, ParticleSet& l, const uint8_t* pinned, FilmFrame frame) {
+// the projection's residual). L's gathered velocity vanishes at the wire (surface/open_edge.h),
+// but the projection onto E's quadric can still carry a particle a little past it.
+void keepInsideFrame(core::Device d, ParticleSet& l, const uint8_t* pinned, OpenEdge frame) {
     Vec3f* x = l.data<Attr::Position>();
     core::ParallelFor(
         d, l.size(), RIME_XPU_LAMBDA(int64_t i) {
             if (pinned && pinned[i]) return;
-            const float px = x[i].x - frame.center.x, py = x[i].y - frame.center.y;
-            bool inside = false;
-            float best = 3.4e38f, bx = px, by = py;
-            for (int k = 0; k < FilmFrame::kCorners; ++k) {
-                const int j = (k + 1) % FilmFrame::kCorners;
-                const float ax = frame.x[k], ay = frame.y[k], ex = frame.x[j] - ax,
-                            ey = frame.y[j] - ay;
-                if ((ay > py) != (frame.y[j] > py) && px < ax + (py - ay) * ex / ey)
-                    inside = !inside;
-                float t = ((px - ax) * ex + (py - ay) * ey) / (ex * ex + ey * ey);
-                t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
-                const float qx = ax + t * ex, qy = ay + t * ey;
-                const float d2 = (px - qx) * (px - qx) + (py - qy) * (py - qy);
-                if (d2 < best) best = d2, bx = qx, by = qy;
-            }
-            if (!inside) {
-                x[i].x = frame.center.x + bx;
-                x[i].y = frame.center.y + by;
-            }
+            if (frame.inside(x[i])) return;
+            const Vec3f q = frame.nearest(x[i]);
+            x[i].x = q.x;
+            x[i].y = q.y;
         });
 }
 
@@ -329,6 +315,11 @@ void FilmSolver::updateSurface(bool deferLists) {
     // need nothing the host must queue at the substep's start).
     auto geometry = [&] {
         updateGeometry(mE, mESelf);
+        if (mEdge.kind != OpenEdge::Kind::None) {
+            if (mEMirrorArea.size() != mE.size()) mEMirrorArea = core::Buffer<float>(d, mE.size());
+            surface::mirroredAreas(d, mE.span<Attr::Position>(), mE.span<Attr::Normal>(), mESelf,
+                                   mEdge, mEMirrorArea.span());
+        }
         mPhases.mark("E geometry");
         core::concurrently(
             d, {[&] { mEPairs = PairTable(d, selfContext(mE, mESelf)); },
@@ -407,9 +398,13 @@ void FilmSolver::runSubstep(double dt, bool deferLists) {
     auto tangentialDynamics = [&] {
         const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(),
                                   mE.span<Attr::Temperature>(), mE.span<Attr::Velocity>()};
+        // Eq. (9) sees the divergence that eq. (3) then applies (images across an open film's
+        // wire), so the Marangoni response resists the compression the film actually gets.
+        const WireImages images = wireImages();
         mLastSolve =
             tangentialStep(d, selfContext(mE, mESelf), tf, mP, dt, mGammaSolved, mUt.span(),
-                           std::max(0, mLastSolve.iterations), &back->surfactantSolve, &mEPairs);
+                           std::max(0, mLastSolve.iterations), &back->surfactantSolve, &mEPairs,
+                           images.edge.kind != OpenEdge::Kind::None ? &images : nullptr);
         if (mP.tangentialSmoothing > 0) {
             // mScratch is free until the redistribution below overwrites it.
             smoothTangentialVelocity(d, nf, mESelf, static_cast<float>(mP.tangentialSmoothing),
@@ -424,7 +419,10 @@ void FilmSolver::runSubstep(double dt, bool deferLists) {
     core::concurrently(d, {tangentialDynamics, normalDynamics});
     film_solver_kernels::composeVelocity(d, mE, mVnSmooth.data(), mUt.data());
     // 3. E -> L, and L's thickness and temperature.
-    gatherApic(d, mE, mL, mLToE);
+    // With an open film's wire, images of E across it enter the fit (surface/open_edge.h): L's
+    // velocity vanishes at the wire, so L does not drain across it.
+    const bool wire = mEdge.kind != OpenEdge::Kind::None;
+    gatherApic(d, mE, mL, mLToE, wire ? &mEdge : nullptr);
     if (pins) {
         const int64_t nl = mL.size();
         const uint8_t* pin = mLPinned.data();
@@ -436,7 +434,14 @@ void FilmSolver::runSubstep(double dt, bool deferLists) {
     const float* divE = nullptr;
     if (mP.thicknessDivergence == ThicknessDivergence::SurfaceOperator) {
         const core::Span<const Vec3f> vE = mE.span<Attr::Velocity>();
-        surfaceDivergence(d, selfContext(mE, mESelf), vE, vE, mEDivergence.span());
+        // At an open film's wire eq. (12)'s difference form keeps -v_A . sum_B a_B gradW(A,B),
+        // which integrates to a spurious compression of the film wherever it flows along the
+        // wire's normal; the images across the wire remove it (surface/open_edge.h).
+        if (wire)
+            surface::mirroredDivergence(d, selfContext(mE, mESelf), wireImages(), vE,
+                                        mEDivergence.span());
+        else
+            surfaceDivergence(d, selfContext(mE, mESelf), vE, vE, mEDivergence.span());
         divE = mEDivergence.data();
     }
     updateThicknessAndTemperature(d, mL, mE, mESplatThickness.data(), divE, mLToE, mP, dt,
@@ -457,14 +462,16 @@ void FilmSolver::runSubstep(double dt, bool deferLists) {
         d, {[&] {
                 projectOntoSurface(d, mL.span<Attr::Position>(), mL.span<Attr::Normal>(),
                                    mE.span<Attr::Position>(), mLToE, mLPinned.span());
-                if (mHasFrame) film_solver_kernels::keepInsideFrame(d, mL, mLPinned.data(), mFrame);
+                if (mEdge.kind == OpenEdge::Kind::Frame)
+                    film_solver_kernels::keepInsideFrame(d, mL, mLPinned.data(), mEdge);
                 mPhases.mark("advect, project L");
             },
             [&] {
-                redistributeSurfacePoints(
-                    d, mE.span<Attr::Position>(), mE.span<Attr::Normal>(), mESelf,
-                    static_cast<float>(mSpacing), static_cast<float>(mP.redistributionStrength),
-                    static_cast<float>(mP.redistributionCap), mEFrozen.span(), mScratch.span());
+                redistributeSurfacePoints(d, mE.span<Attr::Position>(), mE.span<Attr::Normal>(),
+                                          mESelf, static_cast<float>(mSpacing),
+                                          static_cast<float>(mP.redistributionStrength),
+                                          static_cast<float>(mP.redistributionCap), mEFrozen.span(),
+                                          mEdge, mScratch.span());
                 mPhases.mark("redistribute E");
             }});
     std::swap(mE.buffer<Attr::Position>(), mScratch);

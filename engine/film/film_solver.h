@@ -43,6 +43,7 @@
 #include "film/shapes.h"
 #include "linalg/krylov.h"
 #include "surface/neighborhood.h"
+#include "surface/open_edge.h"
 #include "surface/pair_table.h"
 #include "surface/particle_set.h"
 #include "film/time_step.h"
@@ -99,14 +100,6 @@ struct FilmDiagnostics {
 // The checkpoint's tag of a shape. The tags predate ShapeKind's order and stay as they are, so
 // that existing checkpoints still load.
 int32_t checkpointShapeTag(ShapeKind k);
-
-// A flat wire frame in the plane z = center.z (the star's 10 corners about its centre), by
-// value into kernels.
-struct FilmFrame {
-    static constexpr int kCorners = 10;
-    core::Vec3f center{};
-    float x[kCorners] = {}, y[kCorners] = {};
-};
 
 class FilmSolver {
 public:
@@ -212,15 +205,16 @@ private:
     core::Buffer<float> mCapillaryJacobian;
     core::Buffer<core::Vec3f> mUt, mScratch;
     // Fixed boundaries (Tube, Dome, Star): pinned E and L (on the rings, the foot, the frame),
-    // and E kept out of the redistribution (pinned, or within h of the boundary).
+    // and E kept out of the redistribution (pinned, or within h of one of the star's tips).
     core::Buffer<uint8_t> mEPinned, mLPinned, mEFrozen;
+    surface::OpenEdge mEdge;           // an open film's wire (kind None for closed films)
+    core::Buffer<float> mEMirrorArea;  // E's areas with the images across the wire
+    surface::WireImages wireImages() const { return {mEdge, mEMirrorArea.span()}; }
     core::Vec3f mCenter{};            // the shape's centre, in single precision
     bool mVolumeAboutCenter = false;  // Dome: the gas volume about a point on the ground
-    FilmFrame mFrame;                 // Star: L is kept inside it
-    bool mHasFrame = false;
-    double mGasConstant = 0;  // p V of the enclosed gas, J
-    double mGasVolume = 0;    // m^3
-    double mMaxDilation = 0;  // max |div_s v| on L, last substep
+    double mGasConstant = 0;          // p V of the enclosed gas, J
+    double mGasVolume = 0;            // m^3
+    double mMaxDilation = 0;          // max |div_s v| on L, last substep
     double mTime = 0, mLastDt = 0, mDtScale = 1;
     uint64_t mDtScaleStep = 0;  // mStep at the guard's last cut or undo of one
     uint64_t mStep = 0;

@@ -16,6 +16,7 @@ using surface::HeightFit;
 using surface::kFitWarpRows;
 using surface::Neighborhood;
 using surface::NeighborView;
+using surface::OpenEdge;
 using surface::QuinticKernel;
 
 using core::Vec3f;
@@ -39,7 +40,8 @@ struct DensityGradient {
 void redistributeSurfacePoints(core::Device d, core::Span<const Vec3f> positions,
                                core::Span<const Vec3f> normals, const Neighborhood& self,
                                float spacing, float strength, float cap,
-                               core::Span<const uint8_t> frozen, core::Span<Vec3f> out) {
+                               core::Span<const uint8_t> frozen, const OpenEdge& edge,
+                               core::Span<Vec3f> out) {
     const int64_t n = positions.size();
     if (self.targetCount() != n || normals.size() != n || out.size() != n)
         throw Error("redistributeSurfacePoints: sizes do not match");
@@ -49,6 +51,7 @@ void redistributeSurfacePoints(core::Device d, core::Span<const Vec3f> positions
     const Vec3f* N = normals.data();
     Vec3f* o = out.data();
     const uint8_t* fz = frozen.size() == n ? frozen.data() : nullptr;
+    const OpenEdge e = edge;
     // A warp per point on CUDA where the points are few (core::WarpRows, kFitWarpRows): the sums
     // split over the lanes, every lane then holding the same totals and fit; lane 0 writes.
     core::WarpRows(
@@ -69,6 +72,15 @@ void redistributeSurfacePoints(core::Device d, core::Span<const Vec3f> positions
                 const float r = length(t);
                 s.density += QuinticKernel::w2(r, h);
                 if (r > 0.0f) s.grad += t * (QuinticKernel::dw2(r, h) / r);
+                // The image across the wire of a free point near it (open_edge.h): the density
+                // stays two-sided up to the wire, which then repels rather than attracts.
+                Vec3f g;
+                if (!e.mirror(P[j], h, &g)) continue;
+                const Vec3f dg = xa - g;
+                const Vec3f tg = dg - na * dot(dg, na);
+                const float rg = length(tg);
+                s.density += QuinticKernel::w2(rg, h);
+                if (rg > 0.0f) s.grad += tg * (QuinticKernel::dw2(rg, h) / rg);
             }
             s = core::WarpSum(s, lanes);
             const float density = s.density;
@@ -87,8 +99,20 @@ void redistributeSurfacePoints(core::Device d, core::Span<const Vec3f> positions
             }
             const double u = dot(shift, t1) / h, v = dot(shift, t2) / h;
             const double dw = fit.height(u, v) - fit.height(0.0, 0.0);
-            o[i] = xa + t1 * static_cast<float>(u * h) + t2 * static_cast<float>(v * h) +
-                   na * static_cast<float>(dw * h);
+            const Vec3f moved = xa + t1 * static_cast<float>(u * h) +
+                                t2 * static_cast<float>(v * h) + na * static_cast<float>(dw * h);
+            // Images fill the support only along a straight or gently curved wire; at a sharp
+            // corner (the star's tips) the density stays one-sided. So no point is moved across
+            // the wire, nor closer to it than half a spacing unless it moves away from it.
+            if (e.kind != OpenEdge::Kind::None) {
+                const Vec3f qa = e.nearest(xa), qm = e.nearest(moved);
+                const float before = length(xa - qa), after = length(moved - qm);
+                if (!e.inside(moved) || (after < 0.5f * spacing && after < before)) {
+                    o[i] = xa;
+                    return;
+                }
+            }
+            o[i] = moved;
         },
         kFitWarpRows);
 }

@@ -16,17 +16,20 @@
 #include "core/span.h"
 #include "core/vec.h"
 #include "surface/neighborhood.h"
+#include "surface/open_edge.h"
 
 namespace rime::film {
 
 // Writes the redistributed positions of E (positions/normals, self neighbourhood `self`) to
-// `out` (may not alias `positions`). Points with frozen[i] != 0 stay (pinned boundary points
-// and their neighbours within h, whose one-sided density would push them onto the rim);
-// `frozen` may be empty. The caller rebuilds geometry after.
+// `out` (may not alias `positions`). Points with frozen[i] != 0 stay (pinned boundary points,
+// and those near a sharp corner of the wire); `frozen` may be empty. With an open film's `edge`,
+// the images across the wire of the points near it enter the density (surface/open_edge.h), so
+// a point near the wire sees a two-sided density rather than being drawn onto and across the
+// wire. The caller rebuilds geometry after.
 void redistributeSurfacePoints(core::Device d, core::Span<const core::Vec3f> positions,
                                core::Span<const core::Vec3f> normals,
                                const surface::Neighborhood& self, float spacing, float strength,
                                float cap, core::Span<const uint8_t> frozen,
-                               core::Span<core::Vec3f> out);
+                               const surface::OpenEdge& edge, core::Span<core::Vec3f> out);
 
 }  // namespace rime::film

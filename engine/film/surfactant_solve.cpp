@@ -161,7 +161,8 @@ void SurfactantSystem::apply(const core::Buffer<double>& xBuf, core::Buffer<doub
 }
 
 core::Buffer<double> SurfactantSystem::rhs(core::Span<const Vec3f> velocity,
-                                           core::Span<const Vec3f> force) const {
+                                           core::Span<const Vec3f> force,
+                                           const surface::WireImages* images) const {
     const int64_t n = mC.targetCount;
     if (velocity.size() != n || force.size() != n)
         throw Error("surfactant system: velocity or force has the wrong size");
@@ -179,6 +180,19 @@ core::Buffer<double> SurfactantSystem::rhs(core::Span<const Vec3f> velocity,
     const OperatorContext c = mC;
     const double dt = mParams.dt, rho = mParams.density;
     double* o = out.data();
+    if (images) {
+        const surface::OpenEdge e = images->edge;
+        const float* area = images->area.data();
+        core::WarpRows(
+            mDevice, n, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
+                const double du =
+                    surface::mirroredDivergenceAt<double>(c, e, area, i, ud[i], ud, lane, lanes);
+                const double df =
+                    surface::mirroredDivergenceAt<double>(c, e, area, i, fd[i], fd, lane, lanes);
+                if (lane == 0) o[i] = du - 1.0 / dt + dt / rho * df;
+            });
+        return out;
+    }
     core::WarpRows(
         mDevice, n, RIME_XPU_LAMBDA(int64_t i, int lane, int lanes) {
             const double du = divergenceAt<double>(c, i, ud[i], ud, lane, lanes);

@@ -24,6 +24,7 @@
 #include "film/film_params.h"
 #include "linalg/krylov.h"
 #include "linalg/multigrid.h"
+#include "surface/open_edge.h"
 #include "surface/operators.h"
 #include "surface/pair_table.h"
 
@@ -63,8 +64,11 @@ public:
 
     // rhs = div_s u* - 1/dt + (dt/rho) div_s f (uniform rho), from the
     // tangential velocity u* and tangential force density f (N/m^3) on the set.
+    // With `images`, the divergences see the images across an open film's wire
+    // (surface/open_edge.h).
     core::Buffer<double> rhs(core::Span<const core::Vec3f> velocity,
-                             core::Span<const core::Vec3f> force) const;
+                             core::Span<const core::Vec3f> force,
+                             const surface::WireImages* images = nullptr) const;
 
     linalg::KrylovResult solve(const core::Buffer<double>& rhs, core::Buffer<double>& gamma,
                                const linalg::KrylovOptions& options) const;

@@ -97,7 +97,7 @@ void invert(core::Device d, int64_t n, const float* in, double* out) {
 KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const TangentialFields& f,
                             const FilmParams& p, double dt, core::Buffer<double>& gamma,
                             core::Span<Vec3f> uOut, int expectedIterations, KrylovOutcome* outcome,
-                            const PairTable* pairs) {
+                            const PairTable* pairs, const surface::WireImages* images) {
     const int64_t n = c.targetCount;
     if (f.gammaStar.size() != n || f.thickness.size() != n || f.temperature.size() != n ||
         f.velocity.size() != n || uOut.size() != n)
@@ -107,7 +107,7 @@ KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const Tang
                                      uStar.data(), force.data());
     const SurfactantParams sp = SurfactantParams::of(p, dt);
     const SurfactantSystem system(d, c, f.gammaStar, f.thickness, f.temperature, sp, pairs);
-    const core::Buffer<double> rhs = system.rhs(uStar.span(), force.span());
+    const core::Buffer<double> rhs = system.rhs(uStar.span(), force.span(), images);
     gamma.resize(n);
     tangential_kernels::toDouble(d, n, f.gammaStar.data(), gamma.data());
     KrylovOptions opt;

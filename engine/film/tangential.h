@@ -16,6 +16,7 @@
 #include "core/xpu.h"
 #include "film/film_params.h"
 #include "linalg/krylov.h"
+#include "surface/open_edge.h"
 #include "surface/operators.h"
 #include "surface/pair_table.h"
 
@@ -45,7 +46,8 @@ linalg::KrylovResult tangentialStep(core::Device d, const surface::OperatorConte
                                     core::Buffer<double>& gamma, core::Span<core::Vec3f> uOut,
                                     int expectedIterations = 0,
                                     linalg::KrylovOutcome* outcome = nullptr,
-                                    const surface::PairTable* pairs = nullptr);
+                                    const surface::PairTable* pairs = nullptr,
+                                    const surface::WireImages* images = nullptr);
 
 // max_i k1 Gamma*_i X_i with X = grad_s(1/eta) . grad_s T + lap_s T / eta, k1 = 2 Rbar s / rho:
 // eq. (9)'s c0 = dt^2 (that) / Gamma* - 1/(dt Gamma*) stays negative (the system definite, see

@@ -177,7 +177,9 @@ struct GatherMoments {
 
 }  // namespace
 
-void gatherApic(core::Device d, const ParticleSet& e, ParticleSet& l, const Neighborhood& lToE) {
+void gatherApic(core::Device d, const ParticleSet& e, ParticleSet& l, const Neighborhood& lToE,
+                const OpenEdge* edge) {
+    const OpenEdge mirror = edge ? *edge : OpenEdge{};
     if (lToE.targetCount() != l.size()) throw Error("gatherApic: neighbourhood is not L's");
     const NeighborView nb = lToE.view();
     const float h = lToE.radius;
@@ -201,20 +203,25 @@ void gatherApic(core::Device d, const ParticleSet& e, ParticleSet& l, const Neig
             for (uint64_t k = nb.begin(p) + static_cast<uint64_t>(lane); k < nb.end(p);
                  k += static_cast<uint64_t>(lanes)) {
                 const uint32_t j = nb.indices[k];
-                const Vec3f dx = xe[j] - xl[p];
-                const double w = QuinticKernel::w3(length(dx), h);
-                if (w <= 0.0) continue;
-                const double u = dot(dx, t1) * ih, s = dot(dx, t2) * ih;
+                auto add = [&](const Vec3f& xj, const Vec3d& vj) {
+                    const Vec3f dx = xj - xl[p];
+                    const double w = QuinticKernel::w3(length(dx), h);
+                    if (w <= 0.0) return;
+                    const double u = dot(dx, t1) * ih, s = dot(dx, t2) * ih;
+                    m.sw += w;
+                    m.su += w * u;
+                    m.ss += w * s;
+                    m.suu += w * u * u;
+                    m.sus += w * u * s;
+                    m.sss += w * s * s;
+                    m.sv += vj * w;
+                    m.svu += vj * (w * u);
+                    m.svs += vj * (w * s);
+                };
                 const Vec3d vj{ve[j].x, ve[j].y, ve[j].z};
-                m.sw += w;
-                m.su += w * u;
-                m.ss += w * s;
-                m.suu += w * u * u;
-                m.sus += w * u * s;
-                m.sss += w * s * s;
-                m.sv += vj * w;
-                m.svu += vj * (w * u);
-                m.svs += vj * (w * s);
+                add(xe[j], vj);
+                Vec3f g;
+                if (mirror.mirror(xe[j], h, &g)) add(g, vj * -1.0);
             }
             m = core::WarpSum(m, lanes);
             if (lane != 0) return;

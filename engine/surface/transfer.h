@@ -22,6 +22,7 @@
 #include "core/span.h"
 #include "core/vec.h"
 #include "surface/neighborhood.h"
+#include "surface/open_edge.h"
 #include "surface/particle_set.h"
 
 namespace rime::surface {
@@ -64,7 +65,10 @@ void interpolateShepard(core::Device d, core::Span<const core::Vec3f> ePositions
 
 // APIC gather of E velocities onto L: velocity, affine rows C_x, C_y, C_z.
 // Needs L normals (for the tangent plane of D). L particles without E
-// neighbours get zero velocity and C = 0.
-void gatherApic(core::Device d, const ParticleSet& e, ParticleSet& l, const Neighborhood& lToE);
+// neighbours get zero velocity and C = 0. With `edge` (an open film's wire), the images of the E
+// points near it enter the fit with their velocity reversed (open_edge.h): the fitted velocity
+// is the one that vanishes at the wire, so L does not drift across it.
+void gatherApic(core::Device d, const ParticleSet& e, ParticleSet& l, const Neighborhood& lToE,
+                const OpenEdge* edge = nullptr);
 
 }  // namespace rime::surface
