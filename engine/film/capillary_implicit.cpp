@@ -5,6 +5,7 @@
 #include "core/parallel.h"
 #include "core/warp.h"
 #include "linalg/sparse_matrix.h"
+#include "surface/geometry.h"
 #include "film/tangential.h"
 
 namespace rime::film {
@@ -134,6 +135,56 @@ KrylovResult implicitCapillary(core::Device d, const NormalFields& f, const Neig
     core::ParallelFor(
         d, n, RIME_XPU_LAMBDA(int64_t i) { v[i] = static_cast<float>(xd[i]); });
     return result;
+}
+
+KrylovResult correctCapillary(core::Device d, const NormalFields& f, const Neighborhood& self,
+                              core::Span<const float> jacobian, core::Span<const float> invMass,
+                              core::Span<const uint8_t> pinned, const FilmParams& p, double dt,
+                              core::Span<const float> vStart, core::Span<const float> vStar,
+                              core::Span<float> vn, core::Span<core::Vec3f> scratchP,
+                              core::Span<core::Vec3f> scratchN, core::Span<float> scratchH,
+                              core::Span<float> scratchV, int expectedIterations,
+                              KrylovOutcome* outcome) {
+    const int64_t n = vn.size();
+    if (vStar.size() != n || scratchP.size() != n || scratchN.size() != n ||
+        scratchH.size() != n || scratchV.size() != n || f.position.size() != n)
+        throw Error("correctCapillary: sizes do not match");
+    const core::Vec3f* X = f.position.data();
+    const core::Vec3f* N = f.normal.data();
+    const float* v0 = vStart.data();
+    const float* v1 = vn.data();
+    const uint8_t* pin = pinned.size() == n ? pinned.data() : nullptr;
+    core::Vec3f* xp = scratchP.data();
+    core::Vec3f* np = scratchN.data();
+    const float fdt = static_cast<float>(dt);
+    core::ParallelFor(
+        d, n, RIME_XPU_LAMBDA(int64_t i) {
+            const float move = pin && pin[i] ? 0.0f : 0.5f * fdt * (v0[i] + v1[i]);
+            xp[i] = X[i] + N[i] * move;
+            np[i] = N[i];
+        });
+    surface::fitSurfaceFrames(d, scratchP, self, scratchN, {}, scratchH);
+    // vn <- v* - (2 gamma dt / m)(H(x'_0) - H(x)); scratchV <- -v'_0, the "start" velocity whose
+    // -cJ term implicitCapillary adds to its right-hand side.
+    const float* vs = vStar.data();
+    const float* H = f.curvature.data();
+    const float* Hp = scratchH.data();
+    const float* im = invMass.data();
+    const float* T = f.temperature.data();
+    const float* G = f.concentration.data();
+    float* v = vn.data();
+    float* neg = scratchV.data();
+    const double gamma0 = p.surfaceTension0, sR = p.marangoniScale * p.gasConstant;
+    core::ParallelFor(
+        d, n, RIME_XPU_LAMBDA(int64_t i) {
+            neg[i] = -v[i];
+            const double gamma = surfaceTension(gamma0, sR, T[i], G[i]);
+            v[i] = static_cast<float>(static_cast<double>(vs[i]) -
+                                      2.0 * gamma * dt * im[i] *
+                                          (static_cast<double>(Hp[i]) - static_cast<double>(H[i])));
+        });
+    return implicitCapillary(d, f, self, jacobian, invMass, pinned, p, dt, scratchV, vn,
+                             expectedIterations, outcome);
 }
 
 void midpointVelocity(core::Device d, core::Span<const float> vStart, core::Span<const float> vn,

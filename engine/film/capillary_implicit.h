@@ -35,6 +35,26 @@ linalg::KrylovResult implicitCapillary(core::Device d, const NormalFields& f,
                                        core::Span<float> vn, int expectedIterations = 0,
                                        linalg::KrylovOutcome* outcome = nullptr);
 
+// The corrector of the trapezoidal rule: with v'_0 in vn (implicitCapillary's output) and v* in
+// vStar, the surface is moved to x'_0 = x + dt (v + v'_0) / 2 n, its mean curvature H(x'_0) is
+// fitted there on the same neighbour lists (surface/geometry.h), and one Newton step of
+//   v' = v* - (2 gamma dt / m) (H(x') - H(x))
+// is taken with I + cJ as the Jacobian: (I + cJ) v'_1 = v* - (2 gamma dt / m) (H(x'_0) - H(x))
+// + cJ v'_0. The fixed point is the trapezoidal rule with the true force at both ends, so the
+// step neither damps nor excites a resolved wave whatever J's error (docs/design/film.md, *The
+// implicit capillary step*). scratchP, scratchN and scratchH are E-sized work buffers.
+linalg::KrylovResult correctCapillary(core::Device d, const NormalFields& f,
+                                      const surface::Neighborhood& self,
+                                      core::Span<const float> jacobian,
+                                      core::Span<const float> invMass,
+                                      core::Span<const uint8_t> pinned, const FilmParams& p,
+                                      double dt, core::Span<const float> vStart,
+                                      core::Span<const float> vStar, core::Span<float> vn,
+                                      core::Span<core::Vec3f> scratchP,
+                                      core::Span<core::Vec3f> scratchN, core::Span<float> scratchH,
+                                      core::Span<float> scratchV, int expectedIterations = 0,
+                                      linalg::KrylovOutcome* outcome = nullptr);
+
 // (vStart + vn) / 2 into out: the normal velocity that moves the surface over the substep.
 void midpointVelocity(core::Device d, core::Span<const float> vStart, core::Span<const float> vn,
                       core::Span<float> out);

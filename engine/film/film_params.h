@@ -81,9 +81,14 @@ struct FilmParams {
     // The capillary force: implicit in the normal displacement (capillary_implicit.h), or
     // explicit (symplectic Euler, bound by the fastest resolved wave).
     bool capillaryImplicit = true;
-    // beta of the implicit step: 1/4 is the trapezoidal rule; 0.27 damps unresolved waves
-    // (|g| ~ 0.92 per substep) and tolerates a 5 % low stiffness estimate (capillary_implicit.h).
-    double capillaryImplicitWeight = 0.33;
+    // beta of the implicit step's linearisation: 1/4 is the trapezoidal rule. With the corrector
+    // the step converges to the trapezoidal rule with the true force whatever beta; without it,
+    // beta above 1/4 keeps the step stable where J underestimates the stiffness, at the cost of
+    // a damping first order in dt (capillary_implicit.h).
+    double capillaryImplicitWeight = 0.25;
+    // One Newton correction with the curvature fitted at the predicted surface
+    // (correctCapillary): the trapezoidal rule with the true capillary force at both ends.
+    bool capillaryCorrector = true;
     double capillaryTolerance = 1e-7;  // relative residual of the implicit solve
     // Accuracy, implicit step: capillary waves of this wavelength and longer get at least
     // capillaryStepsPerPeriod substeps per period (dt <= lambda / (N c), c = sqrt(2 gamma / m)).

@@ -343,6 +343,12 @@ FilmSolver::FilmSolver(core::Device device, FilmSetup setup)
     mVnSmooth = core::Buffer<float>(device, ne);
     mVnStart = core::Buffer<float>(device, ne);
     mVnMove = core::Buffer<float>(device, ne);
+    const int64_t nc = mP.capillaryImplicit && mP.capillaryCorrector ? ne : 0;
+    mVnStar = core::Buffer<float>(device, nc);
+    mCorrectorH = core::Buffer<float>(device, nc);
+    mCorrectorV = core::Buffer<float>(device, nc);
+    mCorrectorP = core::Buffer<Vec3f>(device, nc);
+    mCorrectorN = core::Buffer<Vec3f>(device, nc);
     mEDivergence = core::Buffer<float>(device, ne);
     mInvMass = core::Buffer<float>(device, ne);
     mUt = core::Buffer<Vec3f>(device, ne);

@@ -3,6 +3,7 @@
 #include "film/film_solver.h"
 
 #include <algorithm>
+#include <limits>
 #include <cstddef>
 #include <cmath>
 #include <cstring>
@@ -90,11 +91,16 @@ void finishSplat(core::Device d, ParticleSet& e, const float* V, const Vec3f* mo
         });
 }
 
-void composeVelocity(core::Device d, ParticleSet& e, const float* vn, const Vec3f* ut) {
+// out = N vn + ut.
+void composeVelocityInto(core::Device d, const ParticleSet& e, const float* vn, const Vec3f* ut,
+                         Vec3f* out) {
     const Vec3f* N = e.data<Attr::Normal>();
-    Vec3f* v = e.data<Attr::Velocity>();
     core::ParallelFor(
-        d, e.size(), RIME_XPU_LAMBDA(int64_t i) { v[i] = N[i] * vn[i] + ut[i]; });
+        d, e.size(), RIME_XPU_LAMBDA(int64_t i) { out[i] = N[i] * vn[i] + ut[i]; });
+}
+
+void composeVelocity(core::Device d, ParticleSet& e, const float* vn, const Vec3f* ut) {
+    composeVelocityInto(d, e, vn, ut, e.data<Attr::Velocity>());
 }
 
 // E moves with its normal velocity plus the tangential part of *drift (resident on d: the
@@ -109,6 +115,13 @@ void advectE(core::Device d, ParticleSet& e, const float* vn, const Vec3f* drift
             const Vec3f drift = driftAt ? *driftAt : Vec3f{};
             x[i] += (n * vn[i] + drift - n * dot(drift, n)) * fdt;
         });
+}
+
+// max of a[i] and of -a[i] over i (the range of a field).
+double maxFloat(core::Device d, const float* a, int64_t n, double sign) {
+    return core::Reduce(
+        d, n, -std::numeric_limits<double>::infinity(),
+        RIME_XPU_LAMBDA(int64_t i)->double { return sign * a[i]; }, core::MaxD{});
 }
 
 double sumFloat(core::Device d, const float* a, int64_t n) {
@@ -358,18 +371,30 @@ void FilmSolver::runSubstep(double dt, bool deferLists) {
     const bool pins = mEPinned.size() == ne;
     const double excess = mSetup.closed ? mGasConstant / mGasVolume - mP.ambientPressure : 0.0;
     float* vnMove = mVnSmooth.data();
-    // 1. Normal dynamics on E, beside 2. (eq. (9)'s solve holds a few multiprocessors for a fifth
-    // of the substep). Neither writes what the other reads: the normal velocities and their
-    // solve's buffers here, the tangential velocity and Gamma there; both read E's fields.
+    // 1. Normal dynamics on E, then 2., whose eq. (2) dilutes Gamma by the normal motion just
+    // found: the Marangoni response and the stretching it resists belong to the same substep.
     auto normalDynamics = [&] {
         normalForces(d, nf, mP, excess, dt, mVn.span(), mInvMass.span(), mVnStart.span());
         mPhases.mark("normal forces");
+        mLastCapillaryCorrection = KrylovResult{0, 0.0, true};
         if (implicitWaves) {
+            const bool corrector = mP.capillaryCorrector;
+            if (corrector) core::deviceCopy(mVnStar.data(), d, mVn.data(), d, ne * sizeof(float));
+            const core::Span<const uint8_t> pinSpan =
+                pins ? mEPinned.span() : core::Span<const uint8_t>{};
             mLastCapillarySolve = implicitCapillary(
-                d, nf, mESelf, mCapillaryJacobian.span(), mInvMass.span(),
-                pins ? mEPinned.span() : core::Span<const uint8_t>{}, mP, dt, mVnStart.span(),
-                mVn.span(), std::max(0, mLastCapillarySolve.iterations), &back->capillarySolve);
+                d, nf, mESelf, mCapillaryJacobian.span(), mInvMass.span(), pinSpan, mP, dt,
+                mVnStart.span(), mVn.span(), std::max(0, mLastCapillarySolve.iterations),
+                &back->capillarySolve);
             mPhases.mark("capillary solve");
+            if (corrector) {
+                mLastCapillaryCorrection = correctCapillary(
+                    d, nf, mESelf, mCapillaryJacobian.span(), mInvMass.span(), pinSpan, mP, dt,
+                    mVnStart.span(), mVnStar.span(), mVn.span(), mCorrectorP.span(),
+                    mCorrectorN.span(), mCorrectorH.span(), mCorrectorV.span(),
+                    std::max(0, mLastCapillarySolve.iterations), &back->capillaryCorrection);
+                mPhases.mark("capillary corrector");
+            }
         } else {
             mLastCapillarySolve = KrylovResult{0, 0.0, true};
         }
@@ -396,8 +421,9 @@ void FilmSolver::runSubstep(double dt, bool deferLists) {
     };
     // 2. Tangential dynamics: eq. (9), then eq. (1).
     auto tangentialDynamics = [&] {
-        const TangentialFields tf{mEConcentration.span(), mE.span<Attr::Thickness>(),
-                                  mE.span<Attr::Temperature>(), mE.span<Attr::Velocity>()};
+        const TangentialFields tf{
+            mEConcentration.span(), mE.span<Attr::Thickness>(), mE.span<Attr::Temperature>(),
+            mE.span<Attr::Velocity>(), core::Span<const float>(vnMove, ne)};
         // Eq. (9) sees the divergence that eq. (3) then applies (images across an open film's
         // wire), so the Marangoni response resists the compression the film actually gets.
         const WireImages images = wireImages();
@@ -414,9 +440,8 @@ void FilmSolver::runSubstep(double dt, bool deferLists) {
         if (pins) film_solver_kernels::pinVec(d, ne, mEPinned.data(), mUt.data());
         mPhases.mark("tangential (eq. 9, eq. 1)");
     };
-    // The tangential branch first: it is the longer (the solve), and its kernels are queued
-    // while the normal branch's are, so the sooner it starts the sooner both end.
-    core::concurrently(d, {tangentialDynamics, normalDynamics});
+    normalDynamics();
+    tangentialDynamics();
     film_solver_kernels::composeVelocity(d, mE, mVnSmooth.data(), mUt.data());
     // 3. E -> L, and L's thickness and temperature.
     // With an open film's wire, images of E across it enter the fit (surface/open_edge.h): L's
@@ -433,7 +458,11 @@ void FilmSolver::runSubstep(double dt, bool deferLists) {
     }
     const float* divE = nullptr;
     if (mP.thicknessDivergence == ThicknessDivergence::SurfaceOperator) {
-        const core::Span<const Vec3f> vE = mE.span<Attr::Velocity>();
+        // The divergence of the motion the surface takes: the moving normal velocity (the
+        // trapezoidal step's (v + v') / 2) and the new tangential velocity. mScratch is free
+        // until the redistribution below.
+        film_solver_kernels::composeVelocityInto(d, mE, vnMove, mUt.data(), mScratch.data());
+        const core::Span<const Vec3f> vE = mScratch.span();
         // At an open film's wire eq. (12)'s difference form keeps -v_A . sum_B a_B gradW(A,B),
         // which integrates to a spurious compression of the film wherever it flows along the
         // wire's normal; the images across the wire remove it (surface/open_edge.h).
@@ -539,6 +568,8 @@ FilmSolver::Readback FilmSolver::readBack(double dt, bool guardScans, int saveSl
     if (mSetup.closed) mGasVolume += dt * host.volumeFlux;
     if (mLastSolve.pending()) mLastSolve = host.surfactantSolve.result();
     if (mLastCapillarySolve.pending()) mLastCapillarySolve = host.capillarySolve.result();
+    if (mLastCapillaryCorrection.pending())
+        mLastCapillaryCorrection = host.capillaryCorrection.result();
     return host;
 }
 
@@ -561,6 +592,8 @@ FilmDiagnostics FilmSolver::diagnostics() const {
         r.gasExcessPressure = mGasConstant / mGasVolume - mP.ambientPressure;
     }
     r.peakSpeed = peakParticleSpeed();
+    r.minThickness = -maxFloat(mDevice, mL.data<Attr::Thickness>(), mL.size(), -1.0);
+    r.maxThickness = maxFloat(mDevice, mL.data<Attr::Thickness>(), mL.size(), 1.0);
     return r;
 }
 

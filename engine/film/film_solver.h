@@ -95,6 +95,7 @@ struct FilmDiagnostics {
     double meanSurfaceTension = 0;  // area-weighted, N/m
     double meanCurvature = 0;       // area-weighted H, 1/m
     double peakSpeed = 0;           // over E and L, m/s
+    double minThickness = 0, maxThickness = 0;  // over L, m
 };
 
 // The checkpoint's tag of a shape. The tags predate ShapeKind's order and stay as they are, so
@@ -163,8 +164,8 @@ private:
                definitenessRate = 0;  // first: limits() reads these
         double maxDilation = 0, volumeFlux = 0;
         int64_t lFault = -1, eFault = -1, tension = -1;
-        linalg::KrylovOutcome surfactantSolve,
-            capillarySolve;        // eq. (9)'s and the implicit capillary step's
+        // eq. (9)'s, the implicit capillary step's and its corrector's
+        linalg::KrylovOutcome surfactantSolve, capillarySolve, capillaryCorrection;
         core::Vec3f drift{};       // E's mean velocity (advectE reads it on the device)
         surface::ListSizes lists;  // a deferred batch's sizes (updateSurface(true))
     };
@@ -197,6 +198,9 @@ private:
     core::Buffer<float> mWeightSums, mEVolume, mEConcentration, mESplatThickness;
     core::Buffer<double> mGammaSolved;
     core::Buffer<float> mVn, mVnSmooth, mInvMass, mVnStart, mVnMove;
+    // The capillary corrector's v*, predicted curvature and work buffers.
+    core::Buffer<float> mVnStar, mCorrectorH, mCorrectorV;
+    core::Buffer<core::Vec3f> mCorrectorP, mCorrectorN;
     core::Buffer<float> mEDivergence;  // eq. (12)'s div_s v on E, for eq. (3) on L
     // E's geometry products that the next substep's solves read, built with the geometry
     // (updateSurface): eq. (9)'s pair table and the implicit capillary step's Jacobian (per E
@@ -225,7 +229,7 @@ private:
     bool mListsPending = false;
     // updateSurface's lists in their batch order: E among L, L among E, E among E.
     std::array<surface::Neighborhood*, 3> listBatch() { return {&mEToL, &mLToE, &mESelf}; }
-    linalg::KrylovResult mLastSolve, mLastCapillarySolve;
+    linalg::KrylovResult mLastSolve, mLastCapillarySolve, mLastCapillaryCorrection;
     // The guard's saved states: mSaved[mSaveSlot] is the start of the substep being taken; the
     // other receives its end (advanceTo), the next substep's start once it is accepted.
     struct SavedState {

@@ -250,6 +250,15 @@ void FilmSolver::advanceTo(double target, const core::Interrupter* interrupter) 
                   << " iterations (tolerance " << mP.capillaryTolerance << ")";
                 failure = m.str();
             }
+            if (failure.empty() && !mLastCapillaryCorrection.converged) {
+                std::ostringstream m;
+                m << "film: step " << mStep << " (t = " << mTime << " s, substep " << dt
+                  << " s): the capillary corrector's solve stopped at residual "
+                  << mLastCapillaryCorrection.residual << " after "
+                  << mLastCapillaryCorrection.iterations << " iterations (tolerance "
+                  << mP.capillaryTolerance << ")";
+                failure = m.str();
+            }
             mPhases.mark("guard: checks");
             if (!failure.empty()) {
                 rollBackSubstep(mSaveSlot);  // the slot still holds what is now the state

@@ -63,6 +63,16 @@ void marangoniUpdate(core::Device d, const OperatorContext c, const double* gamm
         });
 }
 
+// u* + v_n n, v_n from normalMotion (the substep's normal motion) or, when null, from v.
+void dilatingVelocity(core::Device d, const OperatorContext c, const Vec3f* v, const Vec3f* uStar,
+                      const float* normalMotion, Vec3f* out) {
+    core::ParallelFor(
+        d, c.targetCount, RIME_XPU_LAMBDA(int64_t i) {
+            const Vec3f n = c.targetN[i];
+            out[i] = uStar[i] + n * (normalMotion ? normalMotion[i] : dot(v[i], n));
+        });
+}
+
 void toDouble(core::Device d, int64_t n, const float* in, double* out) {
     core::ParallelFor(
         d, n, RIME_XPU_LAMBDA(int64_t i) { out[i] = in[i]; });
@@ -107,7 +117,17 @@ KrylovResult tangentialStep(core::Device d, const OperatorContext& c, const Tang
                                      uStar.data(), force.data());
     const SurfactantParams sp = SurfactantParams::of(p, dt);
     const SurfactantSystem system(d, c, f.gammaStar, f.thickness, f.temperature, sp, pairs);
-    const core::Buffer<double> rhs = system.rhs(uStar.span(), force.span(), images);
+    // Eq. (2) dilutes Gamma by the divergence of the whole motion, u + v_n n: the normal part
+    // 2 H v_n is the stretching of a curved film that moves normally (the normal motion of this
+    // substep, f.normalMotion). Without it the Marangoni response to a wobble lags a substep
+    // behind the stretching, and the backward-Euler solve dissipates the elastic energy the lag
+    // stores: a damping of the shape modes first order in dt (docs/design/film.md).
+    core::Buffer<Vec3f> motion(d, n);
+    tangential_kernels::dilatingVelocity(d, c, f.velocity.data(), uStar.data(),
+                                         f.normalMotion.size() == n ? f.normalMotion.data()
+                                                                    : nullptr,
+                                         motion.data());
+    const core::Buffer<double> rhs = system.rhs(motion.span(), force.span(), images);
     gamma.resize(n);
     tangential_kernels::toDouble(d, n, f.gammaStar.data(), gamma.data());
     KrylovOptions opt;

@@ -32,6 +32,9 @@ struct TangentialFields {
     core::Span<const float> thickness;       // eta*, m
     core::Span<const float> temperature;     // T*, K
     core::Span<const core::Vec3f> velocity;  // full E velocity v* (its tangential part is u*)
+    // The normal velocity the surface moves with over the substep, whose dilation 2 H v_n eq. (2)
+    // includes; empty: v* . n.
+    core::Span<const float> normalMotion = {};
 };
 
 // Solves eq. (9) on E (self context `c`) and writes the new tangential velocity to `uOut`

@@ -215,8 +215,11 @@ int runFilmSim(const scene::Scene& sc, const std::string& scenePath, const std::
         writeCheckpoint(checkpointPath(output, frame), solver, surface);
         const film::FilmDiagnostics d = solver.diagnostics();
         core::logVerbose("frame ", frame, " (t = ", time, " s, ", solver.steps(),
-                         " substeps): gas excess ", d.gasExcessPressure, " Pa, max speed ",
-                         d.peakSpeed, " m/s");
+                         " substeps, ", solver.guardReductions(), " guard reductions): liquid ",
+                         d.liquidVolume, " m^3, surfactant ", d.surfactantAmount,
+                         " mol, thickness ", d.minThickness, " to ", d.maxThickness,
+                         " m, gas excess ", d.gasExcessPressure, " Pa, max speed ", d.peakSpeed,
+                         " m/s");
         progress.update();
     }
     progress.finish();
