@@ -5,10 +5,11 @@
 // fit's own curvature Jacobian (geometry.h's curvatureJacobian), so the implicit stiffness is
 // the explicit force's, wave number by wave number. The step, per unit area,
 //   m (v' - v) = dt f(x) - 4 gamma beta dt^2 J (v + v')     x' = x + dt (v + v') / 2
-// is the trapezoidal rule (exactly energy-conserving) at beta = 1/4; beta a little above it
-// damps the waves the step does not resolve (|g| ~ 0.92 per substep for omega dt >> 1 at
-// beta = 0.27, and 0.9988 at omega dt = 0.25) and keeps it stable when J underestimates the
-// true stiffness by up to 5 % (docs/design/film.md).
+// is the trapezoidal rule at beta = 1/4, energy-conserving when J is the true stiffness. J
+// underestimates it by about 9 %, which alone would grow the waves the step does not resolve;
+// correctCapillary's Newton step with the curvature fitted at the predicted surface makes the
+// step the trapezoidal rule with the true force, stable and undamped on the resolved waves
+// (docs/design/film.md).
 // Rows of pinned points are v' = 0. The system (I + c J) v' = v* - c J v, c = 4 beta gamma
 // dt^2 / m, is solved with BiCGSTAB to FilmParams::capillaryTolerance.
 #pragma once

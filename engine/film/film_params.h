@@ -66,6 +66,9 @@ struct FilmParams {
     double ambientTemperature = 298.15;      // K at referencePoint
     core::Vec3f temperatureGradient{};       // K/m
     core::Vec3f referencePoint{};            // m
+    // A free bubble's ambient field moves with its centroid (the gradient stays across the
+    // bubble as it sinks or drifts); films held by a wire keep the field fixed in space.
+    bool temperatureFollowsFilm = true;
     double temperatureRelaxationRate = 1.0;  // 1/s (MELP: heat_capacity_param = 1)
 
     // --- thickness ---
@@ -121,6 +124,10 @@ struct FilmParams {
     // 1.13 after 95 substeps of the draining one (1.08 without redistribution by 35 substeps).
     double redistributionStrength = 0.25;
     double redistributionCap = 0.2;  // max E shift per step, in dx_E (MELP)
+    // L's spreading toward uniform coverage (lagrangian_spreading.h): the diffusivity of the
+    // shift down the coverage gradient, m^2/s, and its cap per substep in dx_E; 0 turns it off.
+    double lagrangianSpreading = 5e-5;
+    double lagrangianSpreadingCap = 0.05;
     // eq. (9), relative residual. On the bubble (200 K/m) and the dome in wind, 1e-8 leaves the
     // state after 30 substeps as close to a 1e-12 solve as a start one ulp away does (1e-7 does
     // not on the dome), in about a quarter fewer iterations than 1e-10

@@ -345,6 +345,7 @@ FilmSolver::FilmSolver(core::Device device, FilmSetup setup)
     mVnMove = core::Buffer<float>(device, ne);
     const int64_t nc = mP.capillaryImplicit && mP.capillaryCorrector ? ne : 0;
     mVnStar = core::Buffer<float>(device, nc);
+    mECoverage = core::Buffer<float>(device, ne);
     mCorrectorH = core::Buffer<float>(device, nc);
     mCorrectorV = core::Buffer<float>(device, nc);
     mCorrectorP = core::Buffer<Vec3f>(device, nc);

@@ -1,6 +1,7 @@
 // Compiled by nvcc in CUDA builds (every film/*.cpp is an XPU source). Kernels live in free
 // functions (nvcc allows no extended lambda in a constructor or a private member function).
 #include "film/film_solver.h"
+#include "film/lagrangian_spreading.h"
 
 #include <algorithm>
 #include <limits>
@@ -155,6 +156,24 @@ void meanVelocityInto(core::Device d, const ParticleSet& e, Vec3f* out) {
         RIME_XPU_LAMBDA(AreaMoment m) {
             *out = {static_cast<float>(m.x / m.area), static_cast<float>(m.y / m.area),
                     static_cast<float>(m.z / m.area)};
+        });
+}
+
+// E's area-weighted centroid minus `center`, left on the device at *out.
+void centroidShiftInto(core::Device d, const ParticleSet& e, Vec3f center, Vec3f* out) {
+    const float* A = e.data<Attr::Area>();
+    const Vec3f* x = e.data<Attr::Position>();
+    core::ReduceThen(
+        d, e.size(), AreaMoment{},
+        RIME_XPU_LAMBDA(int64_t i)->AreaMoment {
+            const double a = A[i];
+            return {a, a * x[i].x, a * x[i].y, a * x[i].z};
+        },
+        SumAreaMoment{},
+        RIME_XPU_LAMBDA(AreaMoment m) {
+            *out = {static_cast<float>(m.x / m.area - center.x),
+                    static_cast<float>(m.y / m.area - center.y),
+                    static_cast<float>(m.z / m.area - center.z)};
         });
 }
 
@@ -473,8 +492,13 @@ void FilmSolver::runSubstep(double dt, bool deferLists) {
             surfaceDivergence(d, selfContext(mE, mESelf), vE, vE, mEDivergence.span());
         divE = mEDivergence.data();
     }
+    // A free bubble carries its ambient field (the warm base a scene sets under it): it sinks
+    // under its film's weight at up to c_d's terminal speed, 0.15 m/s, and a field fixed in
+    // space would heat it without bound (300 K/m is 300 K a metre below).
+    const bool carried = mSetup.closed && !pins && mP.temperatureFollowsFilm;
+    if (carried) film_solver_kernels::centroidShiftInto(d, mE, mCenter, &back->ambientShift);
     updateThicknessAndTemperature(d, mL, mE, mESplatThickness.data(), divE, mLToE, mP, dt,
-                                  &back->maxDilation);
+                                  &back->maxDilation, carried ? &back->ambientShift : nullptr);
     mPhases.mark("E -> L gather, L scalars");
     // 4. Advect, project L onto E's surface, redistribute E.
     if (mSetup.closed)
@@ -483,6 +507,11 @@ void FilmSolver::runSubstep(double dt, bool deferLists) {
     // A free bubble's E also follow its mean (drift) velocity tangentially: with the normal
     // motion alone they slide to the lee side of a drifting bubble (docs/design/film.md).
     if (!pins) film_solver_kernels::meanVelocityInto(d, mE, &back->drift);
+    // L spreads toward uniform coverage before it moves, on the lists of its current positions.
+    if (mP.lagrangianSpreading > 0)
+        spreadLagrangian(d, mE, mESelf, mEToL, mLToE, mL, mLPinned.span(), mEdge,
+                         mP.lagrangianSpreading, dt, mP.lagrangianSpreadingCap, mSpacing,
+                         mECoverage.span());
     film_solver_kernels::advectE(d, mE, vnMove, pins ? nullptr : &back->drift, dt);
     film_solver_kernels::advectL(d, mL, dt);
     // L's projection onto the advected E beside E's redistribution, which reads those positions

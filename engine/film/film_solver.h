@@ -167,6 +167,7 @@ private:
         // eq. (9)'s, the implicit capillary step's and its corrector's
         linalg::KrylovOutcome surfactantSolve, capillarySolve, capillaryCorrection;
         core::Vec3f drift{};       // E's mean velocity (advectE reads it on the device)
+        core::Vec3f ambientShift{};  // a free bubble's centroid shift (its carried T field)
         surface::ListSizes lists;  // a deferred batch's sizes (updateSurface(true))
     };
     // Queues the substep; reads nothing back. deferLists: its closing lists wait for nothing
@@ -200,6 +201,7 @@ private:
     core::Buffer<float> mVn, mVnSmooth, mInvMass, mVnStart, mVnMove;
     // The capillary corrector's v*, predicted curvature and work buffers.
     core::Buffer<float> mVnStar, mCorrectorH, mCorrectorV;
+    core::Buffer<float> mECoverage;  // L's coverage at E (L's spreading)
     core::Buffer<core::Vec3f> mCorrectorP, mCorrectorN;
     core::Buffer<float> mEDivergence;  // eq. (12)'s div_s v on E, for eq. (3) on L
     // E's geometry products that the next substep's solves read, built with the geometry

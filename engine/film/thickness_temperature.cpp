@@ -55,7 +55,8 @@ void lConcentration(core::Device d, const ParticleSet& l, float* out) {
 // (resident on d: read with the substep's other scalars).
 void updateThicknessAndTemperature(core::Device d, ParticleSet& l, const ParticleSet& e,
                                    const float* etaE, const float* divE, const Neighborhood& lToE,
-                                   FilmParams p, double dt, double* maxDilation) {
+                                   FilmParams p, double dt, double* maxDilation,
+                                   const Vec3f* ambientShift) {
     const NeighborView nb = lToE.view();
     const float h = lToE.radius;
     const Vec3f* xl = l.data<Attr::Position>();
@@ -94,7 +95,8 @@ void updateThicknessAndTemperature(core::Device d, ParticleSet& l, const Particl
             double next = eta[i] / (1.0 + dt * div);
             if (sw > 0.0) next += relax * (se / sw - next);
             eta[i] = static_cast<float>(next);
-            const double target = ambientTemperature(p, xl[i]);
+            const double target =
+                ambientTemperature(p, ambientShift ? xl[i] - *ambientShift : xl[i]);
             T[i] = static_cast<float>(T[i] + tRelax * (target - T[i]));
             return fabs(div);
         },

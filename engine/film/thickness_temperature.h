@@ -25,11 +25,13 @@ void initialiseL(core::Device d, surface::ParticleSet& l, FilmParams p, double e
 
 // Eq. (3) on L, implicit in dt, then the thickness and temperature relaxations (the .cpp walks
 // the formula). divE: eq. (12)'s div_s v on E, or null for the APIC estimate. max |div_s v|
-// into *maxDilation, left on the device.
+// into *maxDilation, left on the device. ambientShift (on the device, or null): the ambient
+// field is evaluated at x - *ambientShift (a free bubble carries its field along).
 void updateThicknessAndTemperature(core::Device d, surface::ParticleSet& l,
                                    const surface::ParticleSet& e, const float* etaE,
                                    const float* divE, const surface::Neighborhood& lToE,
-                                   FilmParams p, double dt, double* maxDilation);
+                                   FilmParams p, double dt, double* maxDilation,
+                                   const core::Vec3f* ambientShift = nullptr);
 
 // Gamma on L: surfactant / area, with L's area = volume / thickness.
 void lConcentration(core::Device d, const surface::ParticleSet& l, float* out);

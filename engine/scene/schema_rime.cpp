@@ -556,6 +556,16 @@ void declareFilm(TableSchema& root) {
               "Gradient of the ambient temperature the film relaxes to (a warm base: "
               "negative z).")
         .units("K/m");
+    s.addBool("temperature_follows_film", true,
+              "A free bubble carries its ambient temperature field: the gradient stays across "
+              "the bubble as it sinks under its film's weight or drifts in the wind. Films held "
+              "by a wire keep the field fixed in space.");
+    s.addFloat("lagrangian_spreading", 5e-5,
+               "Diffusivity of L's shift toward uniform coverage, which keeps L from bunching "
+               "where the flow converges and leaving holes beside it (0: off).")
+        .units("m2/s")
+        .min(0)
+        .max(1);
     s.addEnum("capillary_step", {"implicit", "explicit"}, "implicit",
               "The capillary force: \"implicit\" in the normal displacement (no capillary "
               "stability limit; substeps from capillary_wavelength), or \"explicit\" (bound by "

@@ -16,6 +16,15 @@ namespace {
 
 using namespace film_solver_fixtures;
 
+// The area-weighted height of E.
+double centroidZ(const FilmSolver& f) {
+    const auto P = f.eulerian().buffer<Attr::Position>().toHost();
+    const auto A = f.eulerian().buffer<Attr::Area>().toHost();
+    double z = 0, a = 0;
+    for (size_t i = 0; i < P.size(); ++i) z += A[i] * P[i].z, a += A[i];
+    return z / a;
+}
+
 class FilmLongRunStudy : public ::testing::TestWithParam<Device> {};
 
 TEST_P(FilmLongRunStudy, TenSecondsOnEveryScene) {
@@ -42,11 +51,12 @@ TEST_P(FilmLongRunStudy, TenSecondsOnEveryScene) {
                 const FilmDiagnostics d = f.diagnostics();
                 lo = std::min(lo, d.minThickness);
                 hi = std::max(hi, d.maxThickness);
-                if (frame % 30 == 0 || frame == frames)
+                if (frame % 30 == 0 || frame == frames || std::getenv("RIME_STUDY_EVERY_FRAME"))
                     std::printf(
-                        "    t %5.2f s: %6.2f substeps/frame, %d guard reductions, volume drift "
-                        "%+.2e, surfactant drift %+.2e, L thickness %.0f-%.0f nm\n",
-                        f.time(), double(f.steps()) / frame, f.guardReductions(),
+                        "    t %5.2f s: %6.2f substeps/frame, %d guard reductions, centroid z "
+                        "%+.4f m, volume drift %+.2e, surfactant drift %+.2e, L thickness "
+                        "%.0f-%.0f nm\n",
+                        f.time(), double(f.steps()) / frame, f.guardReductions(), centroidZ(f),
                         d.liquidVolume / d0.liquidVolume - 1,
                         d.surfactantAmount / d0.surfactantAmount - 1, d.minThickness * 1e9,
                         d.maxThickness * 1e9);

@@ -93,6 +93,8 @@ film::FilmSetup filmSetupFromScene(const scene::Scene& sc) {
     p.ambientTemperature = sc.getFloat("film.ambient_temperature");
     p.temperatureGradient = toFloat(sc.getVec3("film.temperature_gradient"));
     p.referencePoint = center;
+    p.temperatureFollowsFilm = sc.getBool("film.temperature_follows_film");
+    p.lagrangianSpreading = sc.getFloat("film.lagrangian_spreading");
     p.capillaryImplicit = sc.getString("film.capillary_step") == "implicit";
     p.capillaryWavelength = sc.getFloat("film.capillary_wavelength");
     return s;
