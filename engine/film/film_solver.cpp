@@ -141,40 +141,33 @@ struct SumAreaMoment {
     }
 };
 
-// The area-weighted mean of E's velocity (double, fixed order), into *out (resident on d):
-// advectE reads it there, so nothing waits.
-void meanVelocityInto(core::Device d, const ParticleSet& e, Vec3f* out) {
+// The area-weighted mean of a field on E minus `offset` (double, fixed order), left on the
+// device at *out.
+void areaMeanInto(core::Device d, const ParticleSet& e, const Vec3f* field, Vec3f offset,
+                  Vec3f* out) {
     const float* A = e.data<Attr::Area>();
-    const Vec3f* v = e.data<Attr::Velocity>();
     core::ReduceThen(
         d, e.size(), AreaMoment{},
         RIME_XPU_LAMBDA(int64_t i)->AreaMoment {
             const double a = A[i];
-            return {a, a * v[i].x, a * v[i].y, a * v[i].z};
+            return {a, a * field[i].x, a * field[i].y, a * field[i].z};
         },
         SumAreaMoment{},
         RIME_XPU_LAMBDA(AreaMoment m) {
-            *out = {static_cast<float>(m.x / m.area), static_cast<float>(m.y / m.area),
-                    static_cast<float>(m.z / m.area)};
+            *out = {static_cast<float>(m.x / m.area - offset.x),
+                    static_cast<float>(m.y / m.area - offset.y),
+                    static_cast<float>(m.z / m.area - offset.z)};
         });
 }
 
-// E's area-weighted centroid minus `center`, left on the device at *out.
+// E's mean velocity: advectE reads it on the device, so nothing waits.
+void meanVelocityInto(core::Device d, const ParticleSet& e, Vec3f* out) {
+    areaMeanInto(d, e, e.data<Attr::Velocity>(), Vec3f{}, out);
+}
+
+// E's area-weighted centroid minus `center`.
 void centroidShiftInto(core::Device d, const ParticleSet& e, Vec3f center, Vec3f* out) {
-    const float* A = e.data<Attr::Area>();
-    const Vec3f* x = e.data<Attr::Position>();
-    core::ReduceThen(
-        d, e.size(), AreaMoment{},
-        RIME_XPU_LAMBDA(int64_t i)->AreaMoment {
-            const double a = A[i];
-            return {a, a * x[i].x, a * x[i].y, a * x[i].z};
-        },
-        SumAreaMoment{},
-        RIME_XPU_LAMBDA(AreaMoment m) {
-            *out = {static_cast<float>(m.x / m.area - center.x),
-                    static_cast<float>(m.y / m.area - center.y),
-                    static_cast<float>(m.z / m.area - center.z)};
-        });
+    areaMeanInto(d, e, e.data<Attr::Position>(), center, out);
 }
 
 void advectL(core::Device d, ParticleSet& l, double dt) {

@@ -36,7 +36,9 @@ struct Shape {
     double radius = 0, aspect = 0;
 };
 
-inline Shape measureShape(const FilmSolver& f) {
+// E's area-weighted second moment m about its area-weighted centroid, and the mean distance r
+// of E from that centroid.
+inline void secondMoment(const FilmSolver& f, double m[3][3], double* r) {
     const auto P = f.eulerian().buffer<Attr::Position>().toHost();
     const auto A = f.eulerian().buffer<Attr::Area>().toHost();
     double sa = 0, c[3] = {0, 0, 0};
@@ -45,13 +47,20 @@ inline Shape measureShape(const FilmSolver& f) {
         for (int k = 0; k < 3; ++k) c[k] += A[i] * double(P[i][k]);
     }
     for (double& x : c) x /= sa;
-    double m[3][3] = {}, r = 0;
+    *r = 0;
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) m[a][b] = 0;
     for (size_t i = 0; i < P.size(); ++i) {
         const double d[3] = {P[i].x - c[0], P[i].y - c[1], P[i].z - c[2]};
-        r += std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) / P.size();
+        *r += std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) / P.size();
         for (int a = 0; a < 3; ++a)
             for (int b = 0; b < 3; ++b) m[a][b] += A[i] * d[a] * d[b] / sa;
     }
+}
+
+inline Shape measureShape(const FilmSolver& f) {
+    double m[3][3], r = 0;
+    secondMoment(f, m, &r);
     double values[3], vectors[3][3];
     rime::core::symmetricEigen3(m, values, vectors);
     const double lmax = std::max({values[0], values[1], values[2]});

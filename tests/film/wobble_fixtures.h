@@ -16,21 +16,9 @@ using namespace film_solver_fixtures;
 // The signed aspect excess along x: sqrt(Ixx / ((Iyy + Izz) / 2)) - 1 of E's area-weighted second
 // moment about its centroid. Positive when the film is prolate along x.
 inline double signedAspectX(const FilmSolver& f) {
-    const auto P = f.eulerian().buffer<Attr::Position>().toHost();
-    const auto A = f.eulerian().buffer<Attr::Area>().toHost();
-    double sa = 0, c[3] = {0, 0, 0};
-    for (size_t i = 0; i < P.size(); ++i) {
-        sa += A[i];
-        for (int k = 0; k < 3; ++k) c[k] += A[i] * double(P[i][k]);
-    }
-    for (double& x : c) x /= sa;
-    double m[3] = {0, 0, 0};
-    for (size_t i = 0; i < P.size(); ++i)
-        for (int k = 0; k < 3; ++k) {
-            const double d = double(P[i][k]) - c[k];
-            m[k] += A[i] * d * d / sa;
-        }
-    return std::sqrt(m[0] / (0.5 * (m[1] + m[2]))) - 1.0;
+    double m[3][3], r = 0;
+    secondMoment(f, m, &r);
+    return std::sqrt(m[0][0] / (0.5 * (m[1][1] + m[2][2]))) - 1.0;
 }
 
 // a(t) = e^{-lambda t} (c cos wt + s sin wt) + offset, least squares: for each (w, lambda) the

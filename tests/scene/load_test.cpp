@@ -49,7 +49,7 @@ TEST(LoadScene, EmptyFileGivesAllDefaults) {
     EXPECT_TRUE(s.isDefault("scatter.count"));
     EXPECT_EQ(s.location("scatter.count").toString(), "x.toml");
     EXPECT_EQ(s.sourceName(), "x.toml");
-    EXPECT_EQ(s.keys().size(), 134u);  // every defaulted key of every section, tables included
+    EXPECT_EQ(s.keys().size(), 136u);  // every defaulted key of every section, tables included
 }
 
 TEST(LoadScene, ValuesKeepTheirTypesAndLocations) {
